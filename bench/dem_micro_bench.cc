@@ -78,9 +78,8 @@ void BM_NeighborBuild(benchmark::State& state) {
     r[i] = state.range(1) ? 5e-4 * std::pow(4.0, u(rng)) : 1e-3;
   }
   std::vector<uint32_t> order, offsets, nbr;
-  blendsim::dem::internal::PairListBuilder::SpatialOrder(
-      {x.data(), y.data(), z.data(), r.data(), n}, 2.5e-3, nullptr, order);
   blendsim::dem::internal::PairListBuilder b;
+  b.SpatialOrder({x.data(), y.data(), z.data(), r.data(), n}, 2.5e-3, nullptr, 1, order);
   for (auto _ : state) {
     b.Build({x.data(), y.data(), z.data(), r.data(), n}, 5e-4, static_cast<int>(state.range(2)),
             offsets, nbr);

@@ -1,5 +1,7 @@
 #include "neighbor.h"
 
+#include "buffers.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -21,7 +23,7 @@ uint64_t Spread3(uint64_t v) {  // 21 bits -> every third bit
 }  // namespace
 
 void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const uint64_t* tiebreak,
-                                   std::vector<uint32_t>& order) {
+                                   int num_threads, std::vector<uint32_t>& order) {
   const std::size_t n = p.n;
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (std::size_t i = 0; i < n; ++i) {
@@ -36,19 +38,40 @@ void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const ui
   for (int k = 0; k < 3; ++k) {
     while ((hi[k] - lo[k]) / h > 2.0e6) h *= 2.0;
   }
-  std::vector<std::pair<uint64_t, uint32_t>> keys(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const uint64_t ix = static_cast<uint64_t>((p.x[i] - lo[0]) / h);
-    const uint64_t iy = static_cast<uint64_t>((p.y[i] - lo[1]) / h);
-    const uint64_t iz = static_cast<uint64_t>((p.z[i] - lo[2]) / h);
-    keys[i] = {Spread3(ix) | Spread3(iy) << 1 | Spread3(iz) << 2, static_cast<uint32_t>(i)};
-  }
-  std::sort(keys.begin(), keys.end(), [&](const auto& a, const auto& b) {
+  const auto before = [tiebreak](const std::pair<uint64_t, uint32_t>& a,
+                                 const std::pair<uint64_t, uint32_t>& b) {
     if (a.first != b.first) return a.first < b.first;
     return tiebreak ? tiebreak[a.second] < tiebreak[b.second] : a.second < b.second;
-  });
+  };
+  // Each thread codes and sorts a contiguous chunk; the chunks are then merged pairwise.
+  const int nt = std::max(1, num_threads);
+  std::vector<std::size_t> bound(nt + 1);
+  for (int c = 0; c <= nt; ++c) bound[c] = n * c / nt;
+  ResizeForOverwrite(keys_, n);
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    for (std::size_t i = bound[t]; i < bound[t + 1]; ++i) {
+      const uint64_t ix = static_cast<uint64_t>((p.x[i] - lo[0]) / h);
+      const uint64_t iy = static_cast<uint64_t>((p.y[i] - lo[1]) / h);
+      const uint64_t iz = static_cast<uint64_t>((p.z[i] - lo[2]) / h);
+      keys_[i] = {Spread3(ix) | Spread3(iy) << 1 | Spread3(iz) << 2, static_cast<uint32_t>(i)};
+    }
+    std::sort(keys_.begin() + bound[t], keys_.begin() + bound[t + 1], before);
+  }
+  if (nt > 1) ResizeForOverwrite(merged_, n);
+  for (int width = 1; width < nt; width *= 2) {
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int c = 0; c < nt; c += 2 * width) {
+      const std::size_t b = bound[c], m = bound[std::min(c + width, nt)],
+                        e = bound[std::min(c + 2 * width, nt)];
+      std::merge(keys_.begin() + b, keys_.begin() + m, keys_.begin() + m, keys_.begin() + e,
+                 merged_.begin() + b, before);
+    }
+    keys_.swap(merged_);
+  }
   order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = keys[i].second;
+  for (std::size_t i = 0; i < n; ++i) order[i] = keys_[i].second;
 }
 
 void PairListBuilder::Build(const PositionsView& p, double extra, int num_threads,
@@ -105,8 +128,8 @@ void PairListBuilder::Build(const PositionsView& p, double extra, int num_thread
       lv.dims[k] = lv.count > 0 ? static_cast<int>((hi[k] - lo[k]) / h) + 1 : 1;
     }
     const std::size_t total = lv.count > 0 ? std::size_t(lv.dims[0]) * lv.dims[1] * lv.dims[2] : 0;
-    lv.cell_start.assign(total + 1, 0);
-    lv.items.resize(lv.count);
+    AssignReusing(lv.cell_start, total + 1, 0u);
+    ResizeForOverwrite(lv.items, lv.count);
   }
   for (std::size_t i = 0; i < n; ++i) {
     Level& lv = levels_[level_of_[i]];
@@ -121,15 +144,14 @@ void PairListBuilder::Build(const PositionsView& p, double extra, int num_thread
     for (std::size_t c = 1; c < lv.cell_start.size(); ++c) lv.cell_start[c] += lv.cell_start[c - 1];
   }
   {
-    std::vector<std::vector<uint32_t>> fill(nlev);
+    level_fill_.resize(nlev);
     for (int l = 0; l < nlev; ++l) {
-      fill[l].assign(levels_[l].cell_start.begin(), levels_[l].cell_start.empty()
-                                                        ? levels_[l].cell_start.begin()
-                                                        : levels_[l].cell_start.end() - 1);
+      const std::vector<uint32_t>& start = levels_[l].cell_start;
+      level_fill_[l].assign(start.begin(), start.empty() ? start.begin() : start.end() - 1);
     }
     for (std::size_t i = 0; i < n; ++i) {
       const int l = level_of_[i];
-      levels_[l].items[fill[l][cell_of_[i]]++] = static_cast<uint32_t>(i);
+      levels_[l].items[level_fill_[l][cell_of_[i]]++] = static_cast<uint32_t>(i);
     }
   }
 
@@ -180,12 +202,10 @@ void PairListBuilder::Build(const PositionsView& p, double extra, int num_thread
     for (const auto& pr : tp) ++offsets[pr.first + 1];
   }
   for (std::size_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
-  neighbors.resize(offsets[n]);
-  {
-    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (const auto& tp : thread_pairs_) {
-      for (const auto& pr : tp) neighbors[fill[pr.first]++] = pr.second;
-    }
+  ResizeForOverwrite(neighbors, offsets[n]);
+  row_fill_.assign(offsets.begin(), offsets.end() - 1);
+  for (const auto& tp : thread_pairs_) {
+    for (const auto& pr : tp) neighbors[row_fill_[pr.first]++] = pr.second;
   }
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -194,8 +214,10 @@ void PairListBuilder::Build(const PositionsView& p, double extra, int num_thread
 }
 
 std::size_t PairListBuilder::memory_bytes() const {
-  std::size_t b = level_of_.capacity() + cell_of_.capacity() * 4;
+  std::size_t b = level_of_.capacity() + (cell_of_.capacity() + row_fill_.capacity()) * 4 +
+                  (keys_.capacity() + merged_.capacity()) * 16;
   for (const auto& l : levels_) b += (l.cell_start.capacity() + l.items.capacity()) * 4;
+  for (const auto& f : level_fill_) b += f.capacity() * 4;
   for (const auto& t : thread_pairs_) b += t.capacity() * 8;
   return b;
 }

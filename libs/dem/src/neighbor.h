@@ -5,6 +5,7 @@
 #ifndef BLENDSIM_DEM_SRC_NEIGHBOR_H_
 #define BLENDSIM_DEM_SRC_NEIGHBOR_H_
 
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -28,9 +29,10 @@ class PairListBuilder {
              std::vector<uint32_t>& neighbors);
 
   // Spatial order for cache locality: indices sorted by the Morton code of a grid with the
-  // given cell size (ties by `tiebreak`). order[new] = old.
-  static void SpatialOrder(const PositionsView& p, double cell, const uint64_t* tiebreak,
-                           std::vector<uint32_t>& order);
+  // given cell size (ties by `tiebreak`, else by index). order[new] = old. The order is a
+  // strict total one, so the result does not depend on num_threads.
+  void SpatialOrder(const PositionsView& p, double cell, const uint64_t* tiebreak, int num_threads,
+                    std::vector<uint32_t>& order);
 
   int num_levels() const { return static_cast<int>(levels_.size()); }
   std::size_t memory_bytes() const;
@@ -48,6 +50,9 @@ class PairListBuilder {
   std::vector<uint8_t> level_of_;
   std::vector<uint32_t> cell_of_;
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> thread_pairs_;
+  std::vector<std::vector<uint32_t>> level_fill_;
+  std::vector<uint32_t> row_fill_;
+  std::vector<std::pair<uint64_t, uint32_t>> keys_, merged_;  // SpatialOrder
   double lo_[3] = {0, 0, 0};
 };
 

@@ -13,18 +13,21 @@
 #include "absl/strings/str_format.h"
 #include "blendsim/common/field_errors.h"
 #include "blendsim/common/status_macros.h"
+#include "buffers.h"
 #include "contact/registry.h"
 #include "simulation_impl.h"
 #include "store_access.h"
 
 namespace blendsim::dem {
 
+using internal::AssignReusing;
 using internal::ContactCoefficients;
 using internal::ContactForces;
 using internal::ContactGeometry;
 using internal::ContactState;
 using internal::Feature;
 using internal::Mat3;
+using internal::ResizeForOverwrite;
 using internal::WallCandidate;
 using internal::WallHit;
 using internal::WallKind;
@@ -479,11 +482,13 @@ void Simulation::Impl::BuildWallCandidates() {
   if (walls.empty() || n == 0) return;
   auto a = ParticleStoreAccess::Get(store);
   const int nt = threads;
-  std::vector<std::vector<WallCandidate>> per(nt);
+  std::vector<std::vector<WallCandidate>>& per = rebuild_scratch.wall_cand;
+  per.resize(nt);
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
     auto& out = per[t];
+    out.clear();
     std::vector<uint32_t> tris;
     const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
     for (std::size_t i = begin; i < end; ++i) {
@@ -519,16 +524,13 @@ void Simulation::Impl::BuildWallCandidates() {
     }
   }
   for (std::size_t i = 0; i < n; ++i) wall_offsets[i + 1] += wall_offsets[i];
-  wall_cand.reserve(wall_offsets[n]);
-  for (const auto& v : per) wall_cand.insert(wall_cand.end(), v.begin(), v.end());
+  internal::ReserveDiscarding(wall_cand, wall_offsets[n]);
+  for (int t = 0; t < nt; ++t) wall_cand.insert(wall_cand.end(), per[t].begin(), per[t].end());
 }
 
 void Simulation::Impl::Partition() {
   const std::size_t n = store.size();
-  // Small systems run on fewer threads (waking threads costs more than it saves); the choice
-  // depends only on n, so runs stay reproducible.
-  threads = static_cast<int>(
-      std::clamp<std::size_t>(n / kParticlesPerThread, 1, static_cast<std::size_t>(max_threads)));
+  threads = ThreadsFor(n);
   const int nt = threads;
   part.assign(nt + 1, 0);
   part[nt] = static_cast<uint32_t>(n);
@@ -537,7 +539,9 @@ void Simulation::Impl::Partition() {
   // drum benchmark. It reads only the lists, which change only at a rebuild, so a run restored
   // from a checkpoint gets the same partition (and the same sums) as the run that wrote it.
   constexpr double kPerParticle = 16.0, kPerCandidate = 1.0, kPerWallCandidate = 3.0;
-  std::vector<double> cost(n + 1, 0.0);
+  std::vector<double>& cost = rebuild_scratch.cost;
+  ResizeForOverwrite(cost, n + 1);
+  cost[0] = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     cost[i + 1] = cost[i] + kPerParticle + kPerCandidate * (nbr_offsets[i + 1] - nbr_offsets[i]) +
                   kPerWallCandidate * (wall_offsets[i + 1] - wall_offsets[i]);
@@ -610,13 +614,19 @@ constexpr PackedColumn kPackedColumns[] = {
 void Simulation::Impl::FillHot() {
   const std::size_t n = store.size();
   auto a = ParticleStoreAccess::Get(store);
-  hot.resize(12 * n);
-  acc.resize(6 * n);
-  for (const PackedColumn& c : kPackedColumns) {
-    const double* from = a.*c.array;
-    double* to = (c.hot ? hot.data() : acc.data()) + c.column;
-    const std::size_t stride = c.hot ? 12 : 6;
-    for (std::size_t i = 0; i < n; ++i) to[stride * i] = from[i];
+  ResizeForOverwrite(hot, 12 * n);
+  ResizeForOverwrite(acc, 6 * n);
+  const int nt = ThreadsFor(n);
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
+    for (const PackedColumn& c : kPackedColumns) {
+      const double* from = a.*c.array;
+      double* to = (c.hot ? hot.data() : acc.data()) + c.column;
+      const std::size_t stride = c.hot ? 12 : 6;
+      for (std::size_t i = begin; i < end; ++i) to[stride * i] = from[i];
+    }
   }
 }
 
@@ -627,9 +637,11 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
   const std::size_t old_n = store.size();
   const std::size_t old_list_n = nbr_offsets.empty() ? 0 : nbr_offsets.size() - 1;
   auto a = ParticleStoreAccess::Get(store);
+  RebuildScratch& sc = rebuild_scratch;
   // Keep set: not removed, inside the domain box.
-  std::vector<uint32_t> keep;
-  keep.reserve(old_n);
+  std::vector<uint32_t>& keep = sc.keep;
+  ResizeForOverwrite(keep, old_n);
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < old_n; ++i) {
     if (remove && (*remove)[i]) continue;
     if (options.domain_min_m) {
@@ -640,33 +652,39 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
         continue;
       }
     }
-    keep.push_back(static_cast<uint32_t>(i));
+    keep[kept++] = static_cast<uint32_t>(i);
   }
+  keep.resize(kept);
+  const std::size_t n = kept;
+  const int nt = ThreadsFor(n);
   // Spatial order of the kept particles (Morton order of cells about one diameter wide).
-  {
-    std::vector<double> kx(keep.size()), ky(keep.size()), kz(keep.size()), kr(keep.size());
-    std::vector<uint64_t> kid(keep.size());
+  ResizeForOverwrite(order, n);
+  if (n > 0) {
     double rmin = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-      kx[k] = a.x[keep[k]];
-      ky[k] = a.y[keep[k]];
-      kz[k] = a.z[keep[k]];
-      kr[k] = a.radius[keep[k]];
-      kid[k] = a.id[keep[k]];
-      rmin = std::min(rmin, kr[k]);
+    for (uint32_t i : keep) rmin = std::min(rmin, a.radius[i]);
+    std::vector<uint32_t>& sub = sc.sub;
+    if (n == old_n) {  // the usual case: nothing left, sort the store's own arrays
+      builder.SpatialOrder({a.x, a.y, a.z, a.radius, n}, 2.0 * rmin + skin, a.id, nt, order);
+    } else {
+      for (auto* v : {&sc.kx, &sc.ky, &sc.kz}) ResizeForOverwrite(*v, n);
+      ResizeForOverwrite(sc.kid, n);
+      for (std::size_t k = 0; k < n; ++k) {
+        sc.kx[k] = a.x[keep[k]];
+        sc.ky[k] = a.y[keep[k]];
+        sc.kz[k] = a.z[keep[k]];
+        sc.kid[k] = a.id[keep[k]];
+      }
+      builder.SpatialOrder({sc.kx.data(), sc.ky.data(), sc.kz.data(), nullptr, n},
+                           2.0 * rmin + skin, sc.kid.data(), nt, sub);
+      for (std::size_t k = 0; k < n; ++k) order[k] = keep[sub[k]];
     }
-    std::vector<uint32_t> sub;
-    if (!keep.empty()) {
-      internal::PairListBuilder::SpatialOrder(
-          {kx.data(), ky.data(), kz.data(), kr.data(), keep.size()}, 2.0 * rmin + skin, kid.data(),
-          sub);
-    }
-    order.resize(keep.size());
-    for (std::size_t k = 0; k < keep.size(); ++k) order[k] = keep[sub[k]];
   }
-  const std::size_t n = order.size();
+  // Reorder every array, through a scratch block of its type (the old block becomes the next
+  // scratch block).
   ParticleStoreAccess::ForEachArray(store, [&](auto& v) {
-    std::remove_reference_t<decltype(v)> tmp(n);
+    auto& tmp = sc.Block<typename std::remove_reference_t<decltype(v)>::value_type>();
+    ResizeForOverwrite(tmp, n);
+#pragma omp parallel for num_threads(nt) schedule(static)
     for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order[k]];
     v.swap(tmp);
   });
@@ -679,10 +697,9 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
   std::swap(old_wall_cand, wall_cand);
   std::swap(old_wall_state, wall_state);
   UpdateRange();
-  threads = static_cast<int>(
-      std::clamp<std::size_t>(n / kParticlesPerThread, 1, static_cast<std::size_t>(max_threads)));
+  threads = nt;
   builder.Build({a.x, a.y, a.z, a.radius, n}, skin + range, threads, nbr_offsets, nbr);
-  nbr_state.assign(nbr.size(), ContactState{});
+  AssignReusing(nbr_state, nbr.size(), ContactState{});
   // Wall candidates (with the wall skin for the current motions).
   for (auto& w : walls) {
     if (w.kind == WallKind::kMesh) {
@@ -702,9 +719,8 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
   }
   ComputeWallSkin();
   BuildWallCandidates();
-  wall_state.assign(wall_cand.size(), ContactState{});
+  AssignReusing(wall_state, wall_cand.size(), ContactState{});
   // Contact history follows its pair through the reordering.
-  const int nt = threads;
   const bool had_history = old_list_n > 0;
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "blendsim/dem/simulation.h"
@@ -142,8 +143,28 @@ class Simulation::Impl {
   std::vector<internal::ContactState> old_nbr_state, old_wall_state;
   std::vector<internal::WallCandidate> old_wall_cand;
   std::vector<uint32_t> order;
+  // Rebuild's working arrays, kept between rebuilds (buffers.h says why).
+  struct RebuildScratch {
+    std::vector<uint32_t> keep, sub;
+    std::vector<double> kx, ky, kz, cost;
+    std::vector<uint64_t> kid;
+    std::vector<std::vector<internal::WallCandidate>> wall_cand;  // per thread
+    // One block per element type of the store's arrays, for reordering them.
+    std::tuple<std::vector<double>, std::vector<int32_t>, std::vector<uint64_t>> blocks;
+    template <typename T>
+    std::vector<T>& Block() {
+      return std::get<std::vector<T>>(blocks);
+    }
+  };
+  RebuildScratch rebuild_scratch;
 
   double time() const { return static_cast<double>(step) * dt; }
+  // Small systems run on fewer threads (waking threads costs more than it saves); the choice
+  // depends only on n, so runs stay reproducible.
+  int ThreadsFor(std::size_t n) const {
+    return static_cast<int>(
+        std::clamp<std::size_t>(n / kParticlesPerThread, 1, static_cast<std::size_t>(max_threads)));
+  }
   void UpdateWallPoses();
   void Rebuild(const std::vector<uint8_t>* remove);
   void BuildWallCandidates();
