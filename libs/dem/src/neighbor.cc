@@ -160,27 +160,25 @@ void PairListBuilder::Build(const PositionsView& p, double extra, int num_thread
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    auto& out = thread_pairs_[t];
+    // A local vector: the headers of thread_pairs_ share cache lines, and every append
+    // writes one (false sharing cost a 1.1x speed-up on 2 threads).
+    std::vector<std::pair<uint32_t, uint32_t>> out = std::move(thread_pairs_[t]);
     out.clear();
     const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
     for (std::size_t i = begin; i < end; ++i) {
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.r[i];
       const int li = level_of_[i];
       const uint32_t ui = static_cast<uint32_t>(i);
-      auto scan = [&](const Level& lv, int l, double w, bool same) {
-        int c0[3], c1[3];
-        const double pos[3] = {xi - lo[0], yi - lo[1], zi - lo[2]};
-        for (int k = 0; k < 3; ++k) {
-          c0[k] = std::max(0, static_cast<int>(std::floor((pos[k] - w) / lv.cell)));
-          c1[k] = std::min(lv.dims[k] - 1, static_cast<int>(std::floor((pos[k] + w) / lv.cell)));
-        }
+      const double pos[3] = {xi - lo[0], yi - lo[1], zi - lo[2]};
+      // The candidates j of the cells [c0, c1] (rows along x) that pass `keep`.
+      auto scan_box = [&](const Level& lv, const int c0[3], const int c1[3], auto&& keep) {
         for (int cz = c0[2]; cz <= c1[2]; ++cz) {
           for (int cy = c0[1]; cy <= c1[1]; ++cy) {
             const std::size_t row = (std::size_t(cz) * lv.dims[1] + cy) * lv.dims[0];
             const uint32_t s = lv.cell_start[row + c0[0]], e = lv.cell_start[row + c1[0] + 1];
             for (uint32_t q = s; q < e; ++q) {
               const uint32_t j = lv.items[q];
-              if (same && j <= ui) continue;
+              if (!keep(j)) continue;
               const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
               const double cut = ri + p.r[j] + extra;
               if (dx * dx + dy * dy + dz * dz < cut * cut) {
@@ -189,14 +187,44 @@ void PairListBuilder::Build(const PositionsView& p, double extra, int num_thread
             }
           }
         }
-        (void)l;
       };
-      scan(levels_[li], li, ri + levels_[li].max_radius + extra, true);
+      auto box = [&](const Level& lv, double w, int c0[3], int c1[3]) {
+        for (int k = 0; k < 3; ++k) {
+          c0[k] = std::max(0, static_cast<int>(std::floor((pos[k] - w) / lv.cell)));
+          c1[k] = std::min(lv.dims[k] - 1, static_cast<int>(std::floor((pos[k] + w) / lv.cell)));
+        }
+      };
+      const auto all = [](uint32_t) { return true; };
+      // Own level, half the stencil: i takes the pairs whose other particle lies in a later
+      // cell (linear index), or in its own cell at a larger index. Each pair within the cutoff
+      // is in the box of both particles, so exactly one of them takes it.
+      {
+        const Level& lv = levels_[li];
+        int c0[3], c1[3];
+        box(lv, ri + lv.max_radius + extra, c0, c1);
+        const uint32_t own = cell_of_[i];
+        const int ox = static_cast<int>(own % lv.dims[0]);
+        const int oy = static_cast<int>(own / lv.dims[0] % lv.dims[1]);
+        const int oz = static_cast<int>(own / lv.dims[0] / lv.dims[1]);
+        const int cell_lo[3] = {ox, oy, oz}, cell_hi[3] = {ox, oy, oz};
+        scan_box(lv, cell_lo, cell_hi, [ui](uint32_t j) { return j > ui; });
+        const int row_lo[3] = {ox + 1, oy, oz}, row_hi[3] = {c1[0], oy, oz};
+        if (ox < c1[0]) scan_box(lv, row_lo, row_hi, all);
+        const int plane_lo[3] = {c0[0], oy + 1, oz}, plane_hi[3] = {c1[0], c1[1], oz};
+        if (oy < c1[1]) scan_box(lv, plane_lo, plane_hi, all);
+        const int rest_lo[3] = {c0[0], c0[1], oz + 1};
+        if (oz < c1[2]) scan_box(lv, rest_lo, c1, all);
+      }
+      // Coarser levels: their particles do not search finer ones, so the whole box.
       for (int l = li + 1; l < nlev; ++l) {
-        if (levels_[l].count == 0) continue;
-        scan(levels_[l], l, ri + levels_[l].max_radius + extra, false);
+        const Level& lv = levels_[l];
+        if (lv.count == 0) continue;
+        int c0[3], c1[3];
+        box(lv, ri + lv.max_radius + extra, c0, c1);
+        scan_box(lv, c0, c1, all);
       }
     }
+    thread_pairs_[t] = std::move(out);
   }
   for (const auto& tp : thread_pairs_) {
     for (const auto& pr : tp) ++offsets[pr.first + 1];

@@ -487,7 +487,7 @@ void Simulation::Impl::BuildWallCandidates() {
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    auto& out = per[t];
+    std::vector<WallCandidate> out = std::move(per[t]);  // local: the headers share lines
     out.clear();
     std::vector<uint32_t> tris;
     const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
@@ -522,6 +522,7 @@ void Simulation::Impl::BuildWallCandidates() {
       }
       wall_offsets[i + 1] = count;
     }
+    per[t] = std::move(out);
   }
   for (std::size_t i = 0; i < n; ++i) wall_offsets[i + 1] += wall_offsets[i];
   internal::ReserveDiscarding(wall_cand, wall_offsets[n]);
