@@ -1,11 +1,12 @@
-// Checkpoint format (little-endian, version 1):
+// Checkpoint format (little-endian, version 2):
 //   "BLSMDEMC" | u32 version | u64 config fingerprint | i64 step, particle_steps, rebuilds,
 //   lost | u64 next_id | f64 dt, range, wall_skin | u64 n | per-particle arrays (ParticleStore
 //   order of ParticleStoreAccess::ForEachArray) | x0 y0 z0 | pair list: offsets, neighbours,
 //   states | wall list: offsets, candidates, states | u32 walls | per wall: motion, rebuild
-//   pose and region, load | "END!"
+//   pose and region, load | thread ranges (v2: u32 vector; v1 files lack it) | "END!"
 // Vectors are written as u64 count + raw elements. Everything that influences the next step is
-// saved (including the neighbour lists, so the resumed run rebuilds at the same steps).
+// saved (including the neighbour lists, so the resumed run rebuilds at the same steps, and the
+// thread ranges, which the cost model drew from contact flags that have changed since).
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -21,7 +22,8 @@ namespace blendsim::dem {
 namespace {
 
 constexpr char kMagic[8] = {'B', 'L', 'S', 'M', 'D', 'E', 'M', 'C'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
+constexpr uint32_t kOldestReadable = 1;
 static_assert(sizeof(internal::ContactState) == 32);
 static_assert(sizeof(internal::WallCandidate) == 8);
 
@@ -124,6 +126,7 @@ absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
     w.Pod(wall.region_radius);
     w.Pod(wall.load);
   }
+  w.Vector(s.part);
   out.write("END!", 4);
   if (!w.ok()) return absl::DataLossError("checkpoint: write failed");
   return absl::OkStatus();
@@ -143,9 +146,10 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
   uint32_t version;
   uint64_t fingerprint;
   if (!r.Pod(version)) return corrupt("header");
-  if (version != kVersion) {
+  if (version < kOldestReadable || version > kVersion) {
     return absl::InvalidArgumentError(absl::StrCat("checkpoint: version ", version,
-                                                   " is not supported (expected ", kVersion, ")"));
+                                                   " is not supported (expected ", kOldestReadable,
+                                                   " to ", kVersion, ")"));
   }
   if (!r.Pod(fingerprint)) return corrupt("header");
   if (fingerprint != s.fingerprint) {
@@ -206,6 +210,9 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
       return corrupt("wall feature");
     }
   }
+  // v1 files have no ranges: Partition() recomputes them (the run continues, not bitwise).
+  std::vector<uint32_t> part;
+  if (version >= 2 && !r.Vector(part, 1u << 16)) return corrupt("thread ranges");
   char end[4];
   in.read(end, 4);
   if (!in || std::memcmp(end, "END!", 4) != 0) return corrupt("end marker");
@@ -231,7 +238,7 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
   s.UpdateWallPoses();
   s.FillHot();
   s.store_stale = false;
-  s.Partition();
+  s.Partition(&part);
   s.need_rebuild = pending != 0;
   return absl::OkStatus();
 }

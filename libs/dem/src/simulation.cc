@@ -529,29 +529,51 @@ void Simulation::Impl::BuildWallCandidates() {
   for (int t = 0; t < nt; ++t) wall_cand.insert(wall_cand.end(), per[t].begin(), per[t].end());
 }
 
-void Simulation::Impl::Partition() {
+bool Simulation::Impl::UsablePartition(const std::vector<uint32_t>& p) const {
+  const std::size_t n = store.size();
+  if (p.size() != static_cast<std::size_t>(ThreadsFor(n)) + 1 || p.front() != 0 || p.back() != n) {
+    return false;
+  }
+  return std::is_sorted(p.begin(), p.end());
+}
+
+void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
   const std::size_t n = store.size();
   threads = ThreadsFor(n);
   const int nt = threads;
-  part.assign(nt + 1, 0);
-  part[nt] = static_cast<uint32_t>(n);
-  // Cost model: a unit per pair candidate (the distance test), three per wall candidate and
-  // sixteen per particle (integration, the accumulation), the measured per-item times of the
-  // drum benchmark. It reads only the lists, which change only at a rebuild, so a run restored
-  // from a checkpoint gets the same partition (and the same sums) as the run that wrote it.
-  constexpr double kPerParticle = 16.0, kPerCandidate = 1.0, kPerWallCandidate = 3.0;
-  std::vector<double>& cost = rebuild_scratch.cost;
-  ResizeForOverwrite(cost, n + 1);
-  cost[0] = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    cost[i + 1] = cost[i] + kPerParticle + kPerCandidate * (nbr_offsets[i + 1] - nbr_offsets[i]) +
-                  kPerWallCandidate * (wall_offsets[i + 1] - wall_offsets[i]);
-  }
-  std::size_t i = 0;
-  for (int t = 1; t < nt; ++t) {
-    const double target = cost[n] * t / nt;
-    while (i < n && cost[i] < target) ++i;
-    part[t] = static_cast<uint32_t>(i);
+  if (saved && UsablePartition(*saved)) {
+    part = *saved;
+  } else {
+    part.assign(nt + 1, 0);
+    part[nt] = static_cast<uint32_t>(n);
+    // Cost model, in units of one pair candidate's distance test (~7 ns): per particle 3
+    // (its row, the accumulation, the half kicks), per candidate 1, per touching pair 3.5 (law
+    // and scatter), per wall candidate 3.5, per touching wall contact 12; a least-squares fit
+    // of the force loop's per-batch times on the drum and V-blender benchmarks (docs/dem.md).
+    // "Touching" is the history's flag as of this rebuild: contacts live longer than a list.
+    // The flags change between rebuilds, so a restored run cannot recompute the partition:
+    // checkpoints store it (format v2), as they store the lists.
+    constexpr double kPerParticle = 3.0, kPerCandidate = 1.0, kPerContact = 3.5,
+                     kPerWallCandidate = 3.5, kPerWallContact = 12.0;
+    std::vector<double>& cost = rebuild_scratch.cost;
+    ResizeForOverwrite(cost, n + 1);
+    cost[0] = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double c = kPerParticle;
+      for (uint32_t k = nbr_offsets[i]; k < nbr_offsets[i + 1]; ++k) {
+        c += nbr_state[k].active() ? kPerCandidate + kPerContact : kPerCandidate;
+      }
+      for (uint32_t k = wall_offsets[i]; k < wall_offsets[i + 1]; ++k) {
+        c += wall_state[k].active() ? kPerWallCandidate + kPerWallContact : kPerWallCandidate;
+      }
+      cost[i + 1] = cost[i] + c;
+    }
+    std::size_t i = 0;
+    for (int t = 1; t < nt; ++t) {
+      const double target = cost[n] * t / nt;
+      while (i < n && cost[i] < target) ++i;
+      part[t] = static_cast<uint32_t>(i);
+    }
   }
   // Ghosts: the particles of later threads that thread t's pairs touch, compacted (sorted by
   // index) so that the reduction reads only them; ghost_slot[t][j - part[t + 1]] is j's slot.
@@ -1473,6 +1495,13 @@ SimulationStats Simulation::stats() const {
   for (const auto& v : m.ghost_hot) b += v.capacity() * 8;
   for (const auto& v : m.ghost_slot) b += v.capacity() * 4;
   b += m.builder.memory_bytes() + m.order.capacity() * 4 + m.hot.capacity() * 8;
+  const Impl::RebuildScratch& sc = m.rebuild_scratch;
+  b += (sc.keep.capacity() + sc.sub.capacity()) * 4 +
+       (sc.kx.capacity() + sc.ky.capacity() + sc.kz.capacity() + sc.cost.capacity() +
+        sc.kid.capacity() + std::get<0>(sc.blocks).capacity() + std::get<2>(sc.blocks).capacity()) *
+           8 +
+       std::get<1>(sc.blocks).capacity() * 4;
+  for (const auto& v : sc.wall_cand) b += v.capacity() * sizeof(WallCandidate);
   for (const auto& w : m.walls) {
     b += w.mesh.triangles.capacity() * sizeof(internal::MeshTriangle) +
          (w.mesh.cell_start.capacity() + w.mesh.cell_items.capacity()) * 4;
@@ -1481,6 +1510,7 @@ SimulationStats Simulation::stats() const {
   s.seconds_neighbor = m.seconds_neighbor;
   s.seconds_force = m.seconds_force;
   s.seconds_integrate = m.seconds_integrate;
+  s.thread_ranges = m.part;
   return s;
 }
 

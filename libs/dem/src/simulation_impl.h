@@ -168,7 +168,10 @@ class Simulation::Impl {
   void UpdateWallPoses();
   void Rebuild(const std::vector<uint8_t>* remove);
   void BuildWallCandidates();
-  void Partition();
+  // Thread ranges (part), ghosts and per-thread scratch for the current lists. `saved`: the
+  // ranges a checkpoint recorded, used when they fit this simulation's thread count.
+  void Partition(const std::vector<uint32_t>* saved = nullptr);
+  bool UsablePartition(const std::vector<uint32_t>& p) const;
   bool NeedsRebuild(double max_disp2) const;
   void Advance(int64_t nsteps);
   template <bool kReduceKick, bool kKickDrift>

@@ -193,6 +193,67 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRunBitForBit) {
   EXPECT_EQ(straight->particle_steps(), resumed->particle_steps());
 }
 
+// The cost model that draws the thread ranges counts touching contacts as of the last rebuild;
+// by the time a checkpoint is written they have changed, so the ranges travel with it. Here
+// the first half of the bed is a loose lattice (no contacts), the second a pressed one: the
+// list was built (at creation) before any contact was seen, so ranges recomputed from the
+// checkpoint's contact flags would differ, and with them the rounding of the ghost sums.
+TEST(Checkpoint, ResumedRunKeepsTheThreadRangesOfTheRunThatWroteIt) {
+  Material m = MakeMaterial(1e7 * 2.5, 0.25, 1500, 0.3, 0.4, 0.2);
+  auto config = [&] {
+    auto cfg = testing::OneMaterialConfig(m, 1e-5);
+    cfg.options.num_threads = 2;
+    cfg.walls.push_back(testing::Plane({0, 0, -1}, {0, 0, 1}));  // far away: a wall load to compare
+    const double r = 1e-3;
+    for (int i = 0; i < 24; ++i)
+      for (int j = 0; j < 12; ++j)
+        for (int k = 0; k < 12; ++k) {
+          const double pitch = i < 12 ? 2.0 * r + 1.5e-3 : 2.0 * r * (1.0 - 2e-4);
+          const double x = i < 12 ? i * (2.0 * r + 1.5e-3) : 0.05 + (i - 12) * pitch;
+          cfg.particles.push_back(Sphere({x, j * pitch, k * pitch}, {}, r));
+        }
+    return cfg;
+  };
+  auto straight = MustCreate(config());
+  straight->Step(40);
+  auto first = MustCreate(config());
+  first->Step(20);
+  ASSERT_EQ(first->stats().neighbor_rebuilds, 1);  // the lists (and ranges) of creation
+  ASSERT_GT(first->stats().pair_contacts, 1000);
+  std::stringstream buffer;
+  ASSERT_TRUE(first->WriteCheckpoint(buffer).ok());
+  auto resumed = MustCreate(config());
+  ASSERT_TRUE(resumed->ReadCheckpoint(buffer).ok());
+  EXPECT_EQ(resumed->stats().thread_ranges, first->stats().thread_ranges);
+  resumed->Step(20);
+  EXPECT_EQ(straight->stats().neighbor_rebuilds, 1);
+  EXPECT_TRUE(SameState(*straight, *resumed));
+}
+
+// Version 1 files (before the ranges were saved) still load; the ranges are recomputed.
+TEST(Checkpoint, VersionOneFileLoadsAndRecomputesTheRanges) {
+  auto first = MustCreate(DrumConfig(2));
+  first->Step(50);
+  std::stringstream buffer;
+  ASSERT_TRUE(first->WriteCheckpoint(buffer).ok());
+  std::string v2 = buffer.str();
+  const std::size_t ranges = 8 + 4 * first->stats().thread_ranges.size();  // u64 count + u32s
+  std::string v1 = v2.substr(0, v2.size() - 4 - ranges) + "END!";
+  const uint32_t one = 1;
+  std::memcpy(v1.data() + 8, &one, 4);
+  std::stringstream old(v1);
+  auto resumed = MustCreate(DrumConfig(2));
+  ASSERT_TRUE(resumed->ReadCheckpoint(old).ok());
+  EXPECT_EQ(resumed->step_count(), 50);
+  EXPECT_EQ(resumed->stats().thread_ranges.size(), 3u);
+  resumed->Step(10);
+  EXPECT_EQ(resumed->step_count(), 60);
+  const uint32_t three = 3;
+  std::memcpy(v2.data() + 8, &three, 4);
+  std::stringstream future(v2);
+  EXPECT_EQ(resumed->ReadCheckpoint(future).code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(Checkpoint, RefusesCheckpointOfDifferentConfig) {
   auto a = MustCreate(DrumConfig(1));
   a->Step(10);

@@ -74,6 +74,9 @@ struct SimulationStats {
   int64_t wall_contacts = 0;     // particle-wall contacts at the last step
   int64_t lost_particles = 0;    // removed for leaving the domain box
   std::size_t memory_bytes = 0;  // heap held by particle arrays, lists and buffers
+  // Thread t steps particles [thread_ranges[t], thread_ranges[t + 1]) (indices of
+  // particles()), balanced at each rebuild by a cost model that counts touching contacts.
+  std::vector<uint32_t> thread_ranges;
   // Wall-clock seconds spent since creation in: neighbour-list rebuilds (sort, lists,
   // history transfer), contact forces (pairs and walls, reduction), integration.
   double seconds_neighbor = 0.0;
