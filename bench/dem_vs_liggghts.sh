@@ -45,6 +45,7 @@ while (($#)); do
   shift
 done
 ((${#CASES[@]})) || CASES=(drum_mono_10k drum_mono_50k drum_poly_10k drum_poly_50k vb_mono_50k)
+BUILD=$(cd "$BUILD" && pwd)  # the runs cd into the work dir
 WORK=${WORK:-$BUILD/bench/dem_vs_liggghts}
 PY=/usr/bin/python3
 DEM_CASE=$BUILD/bench/dem_case

@@ -686,7 +686,7 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
     double rmin = std::numeric_limits<double>::infinity();
     for (uint32_t i : keep) rmin = std::min(rmin, a.radius[i]);
     std::vector<uint32_t>& sub = sc.sub;
-    if (n == old_n) {  // the usual case: nothing left, sort the store's own arrays
+    if (n == old_n) {  // the usual case (nothing removed): sort the store's own arrays
       builder.SpatialOrder({a.x, a.y, a.z, a.radius, n}, 2.0 * rmin + skin, a.id, nt, order);
     } else {
       for (auto* v : {&sc.kx, &sc.ky, &sc.kz}) ResizeForOverwrite(*v, n);
