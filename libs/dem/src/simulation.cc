@@ -845,6 +845,9 @@ void Simulation::Impl::ComputeForces() {
     };
     double* acc_data = acc.data();
     std::fill(acc_data + 6 * std::size_t(begin), acc_data + 6 * std::size_t(end), 0.0);
+    // The writer clears its ghost buffer (the owner only reads it in ReduceGhosts): a line
+    // then crosses between the cores once per step instead of twice.
+    std::fill(ghost[t].begin(), ghost[t].end(), 0.0);
     // Written per contact, so kept on this thread's stack: vectors shared between threads
     // (their headers, or small heap blocks next to each other) would share cache lines.
     absl::InlinedVector<Vec3, 4> wf(walls.size()), wt(walls.size());
@@ -1312,15 +1315,12 @@ void Simulation::Impl::SyncStore() {
 }
 
 // Adds the other threads' contributions to the forces of thread t's particles in acc, in
-// fixed thread order (bitwise reproducible), and clears them. Called inside a parallel region.
+// fixed thread order (bitwise reproducible). Called inside a parallel region.
 void Simulation::Impl::ReduceGhosts(int t) {
   ForEachGhostOwnedBy(t, [&](int s, std::size_t slot, uint32_t j) {
-    double* q = ghost[s].data() + 6 * slot;
+    const double* q = ghost[s].data() + 6 * slot;
     double* p = acc.data() + 6 * std::size_t(j);
-    for (int c = 0; c < 6; ++c) {
-      p[c] += q[c];
-      q[c] = 0.0;
-    }
+    for (int c = 0; c < 6; ++c) p[c] += q[c];
   });
 }
 
