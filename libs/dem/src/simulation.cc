@@ -9,6 +9,7 @@
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/container/inlined_vector.h"
+#include "absl/functional/function_ref.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "blendsim/common/field_errors.h"
@@ -397,9 +398,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
   s.UpdateWallPoses();
   // Forces at t = 0, so that the first half kick of velocity Verlet uses them.
   s.Rebuild(nullptr);
-  s.ComputeAllForces();
-#pragma omp parallel num_threads(s.threads)
-  s.ReduceGhosts(omp_get_thread_num());
+  s.ComputeAllForces([&](int t) {
+#pragma omp barrier
+    s.ReduceGhosts(t);
+  });
   // Fingerprint of what a checkpoint must match.
   {
     std::string f;
@@ -811,7 +813,7 @@ inline bool EvaluateLaw(const ContactGeometry& g, const ContactCoefficients& c, 
 }  // namespace
 
 template <int kModel>
-void Simulation::Impl::ComputeForces() {
+void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
   constexpr bool kBatched = [] {
     if constexpr (kModel >= 0) {
       return requires { &internal::LawAt<kModel>::EvaluateBatch; };
@@ -1200,6 +1202,7 @@ void Simulation::Impl::ComputeForces() {
     thread_wall_contacts[t] = wc;
     std::copy(wf.begin(), wf.end(), thread_wall_force[t].begin());
     std::copy(wt.begin(), wt.end(), thread_wall_torque[t].begin());
+    then(t);
   }
   (void)n;
 }
@@ -1237,15 +1240,27 @@ inline void HalfKick(double* hh, const double* f, double h, const Vec3& g) {
 template <bool kReduceKick, bool kKickDrift>
 double Simulation::Impl::Integrate() {
   store_stale = true;
+#pragma omp parallel num_threads(threads)
+  IntegrateThread<kReduceKick, kKickDrift>(omp_get_thread_num());
+  return MaxDisplacement2();
+}
+
+double Simulation::Impl::MaxDisplacement2() const {
+  double max_disp2 = 0.0;
+  for (int t = 0; t < threads; ++t) max_disp2 = std::max(max_disp2, thread_max_disp2[t]);
+  return max_disp2;
+}
+
+// Thread t's part of Integrate (inside a parallel region; t's range only, after every
+// thread's forces are complete).
+template <bool kReduceKick, bool kKickDrift>
+void Simulation::Impl::IntegrateThread(int t) {
   const double h = 0.5 * dt, step_dt = dt;
   const Vec3 g = options.gravity_m_s2;
-  const int nt = threads;
   double* hot_data = hot.data();
   const double* acc_data = acc.data();
   const double *px0 = x0.data(), *py0 = y0.data(), *pz0 = z0.data();
-#pragma omp parallel num_threads(nt)
   {
-    const int t = omp_get_thread_num();
     const uint32_t begin = part[t], end = part[t + 1];
     if constexpr (kReduceKick) ReduceGhosts(t);
     double m2 = 0.0;
@@ -1265,9 +1280,6 @@ double Simulation::Impl::Integrate() {
     thread_max_disp2[t] = m2;
     if constexpr (kKickDrift) ExportGhosts(t);
   }
-  double max_disp2 = 0.0;
-  for (double m2 : thread_max_disp2) max_disp2 = std::max(max_disp2, m2);
-  return max_disp2;
 }
 
 void Simulation::Impl::Advance(int64_t nsteps) {
@@ -1280,18 +1292,25 @@ void Simulation::Impl::Advance(int64_t nsteps) {
     const double t_drift = omp_get_wtime();
     if (need_rebuild || NeedsRebuild(max_disp2)) Rebuild(nullptr);
     const double t_rebuilt = omp_get_wtime();
-    ComputeAllForces();
-    const double t_forces = omp_get_wtime();
+    // Forces, then (after a barrier, in the same parallel region: one fork per step) the
+    // second half kick and the next step's first half kick and drift.
+    double t_forces = 0.0;
+    const bool last = k + 1 == nsteps;
+    ComputeAllForces([&](int t) {
+#pragma omp barrier
+      if (t == 0) t_forces = omp_get_wtime();
+      if (last) {
+        IntegrateThread<true, false>(t);
+      } else {
+        IntegrateThread<true, true>(t);
+      }
+    });
+    if (!last) max_disp2 = MaxDisplacement2();
     for (auto& w : walls) {
       w.load.impulse_n_s += dt * w.load.force_n;
       w.load.angular_impulse_n_m_s += dt * w.load.torque_n_m;
     }
     particle_steps += static_cast<int64_t>(store.size());
-    if (k + 1 < nsteps) {
-      max_disp2 = Integrate<true, true>();
-    } else {
-      Integrate<true, false>();
-    }
     const double t_end = omp_get_wtime();
     seconds_integrate += (t_drift - t0) + (t_end - t_forces);
     seconds_neighbor += t_rebuilt - t_drift;
@@ -1334,16 +1353,16 @@ void Simulation::Impl::ExportGhosts(int t) {
 
 // Forces at the current positions and velocities (contact loop, wall loads); the ghost
 // buffers still need ReduceGhosts.
-void Simulation::Impl::ComputeAllForces() {
+void Simulation::Impl::ComputeAllForces(absl::FunctionRef<void(int)> then) {
   store_stale = true;
   const int nt = threads;
   if (uniform_model >= 0) {
     [&]<int... K>(std::integer_sequence<int, K...>) {
-      ((uniform_model == K ? (ComputeForces<K>(), true) : false) || ...);
+      ((uniform_model == K ? (ComputeForces<K>(then), true) : false) || ...);
     }
     (std::make_integer_sequence<int, internal::ContactLaws::kCount>{});
   } else {
-    ComputeForces<-1>();
+    ComputeForces<-1>(then);
   }
   pair_contacts = wall_contacts = 0;
   for (int t = 0; t < nt; ++t) {

@@ -8,6 +8,7 @@
 #include <tuple>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "blendsim/dem/simulation.h"
 #include "contact/contact.h"
 #include "neighbor.h"
@@ -176,8 +177,13 @@ class Simulation::Impl {
   void Advance(int64_t nsteps);
   template <bool kReduceKick, bool kKickDrift>
   double Integrate();
+  template <bool kReduceKick, bool kKickDrift>
+  void IntegrateThread(int t);
+  double MaxDisplacement2() const;
   void SyncStore();
-  void ComputeAllForces();
+  // `then(t)` runs on each thread at the end of the force region (after an omp barrier of
+  // its own if it needs every thread's forces).
+  void ComputeAllForces(absl::FunctionRef<void(int)> then);
   void FillHot();
   void ReduceGhosts(int t);
   void ExportGhosts(int t);
@@ -194,7 +200,7 @@ class Simulation::Impl {
     }
   }
   template <int kModel>
-  void ComputeForces();
+  void ComputeForces(absl::FunctionRef<void(int)> then);
   void ComputeWallSkin();
   absl::Status ValidateParticles(std::span<const ParticleInit> particles, const std::string& path,
                                  int64_t index_base) const;
