@@ -105,7 +105,9 @@ for c in "${CASES[@]}"; do
       --phase-time "$($PY -c "print($nprep*$dt)")" --threads $np --warm "$NWARM" --steps "$NMEAS" \
       2>logs/${tag}_blendsim.err)
     echo "$b" >logs/${tag}_blendsim.out
-    RESULTS+=("$c $np $lt $rss $(ceiling) $b")
+    ce=$(ceiling)
+    echo "$ce" >logs/${tag}_ceiling.txt
+    RESULTS+=("$c $np $lt $rss $ce $b")
   done; done
 done
 
@@ -113,6 +115,7 @@ $PY - "$NMEAS" "${RESULTS[@]}" <<'PYEOF'
 import sys
 nmeas = int(sys.argv[1])
 rows = {}
+seq = {}  # case -> [(threads, p-steps/s, ceiling)] in run order
 for line in sys.argv[2:]:
     f = line.split()
     case, np, lt, natoms, rss_kb, ceil = f[0], int(f[1]), float(f[2]), int(f[3]), float(f[4]), float(f[5])
@@ -121,6 +124,7 @@ for line in sys.argv[2:]:
              bs=float(kv["psps"]), bs_mem=float(kv["rss_mb"]) * 2**20 / float(kv["N"]),
              bs_heap=float(kv["mem_bytes_per_particle"]), N=natoms, runs=1,
              prof="force %s%% / neigh %s%% / integ %s%%" % (kv["pct_force"], kv["pct_neighbor"], kv["pct_integrate"]))
+    seq.setdefault(case, []).append((np, r["bs"], ceil))
     best = rows.get((case, np))
     if best is None:
         rows[(case, np)] = r
@@ -133,16 +137,29 @@ for line in sys.argv[2:]:
     if r["bs"] > best["bs"]:
         for k in ("bs", "bs_mem", "bs_heap", "prof"):
             best[k] = r[k]
+# Paired: the 1- and 2-thread runs of one repeat (about a minute apart) against the ceiling
+# measured right after the 2-thread run; robust to the host's slow and fast phases, which a
+# best-of-each mixes.
+paired = {}
+for case, runs in seq.items():
+    effs = [b2 / b1 / c2 for (n1, b1, _), (n2, b2, c2) in zip(runs, runs[1:]) if n1 == 1 and n2 == 2]
+    if effs:
+        e = sorted(effs)
+        med = e[len(e) // 2] if len(e) % 2 else 0.5 * (e[len(e) // 2 - 1] + e[len(e) // 2])
+        paired[case] = "%.0f%% (%.0f-%.0f%%)" % (100 * med, 100 * e[0], 100 * e[-1])
 print("\nceiling = 1->2 thread speed-up of an embarrassingly parallel loop, measured next to each run;")
-print("every figure is the best of %d interleaved runs" % max(r["runs"] for r in rows.values()))
-print("| case | N | thr | LIGGGHTS p-steps/s | blendsim p-steps/s | ratio | blendsim 1->2 | ceiling | of ceiling | LIGGGHTS RSS B/p | blendsim RSS B/p (heap) | blendsim time split |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+print("every figure is the best of %d interleaved runs; 'paired' = median (range) over the repeats of"
+      % max(r["runs"] for r in rows.values()))
+print("(2-thread / 1-thread p-steps/s of one repeat) / (ceiling measured after that 2-thread run)")
+print("| case | N | thr | LIGGGHTS p-steps/s | blendsim p-steps/s | ratio | blendsim 1->2 | ceiling | of ceiling | paired | LIGGGHTS RSS B/p | blendsim RSS B/p (heap) | blendsim time split |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
 for (case, np), r in sorted(rows.items()):
-    sp = eff = ceil = ""
+    sp = eff = ceil = pair = ""
     if np == 2 and (case, 1) in rows:
         s = r["bs"] / rows[(case, 1)]["bs"]
         sp, ceil, eff = "%.2f" % s, "%.2f" % r["ceil"], "%.0f%%" % (100 * s / r["ceil"])
-    print("| %s | %d | %d | %.3g | %.3g | %.2f | %s | %s | %s | %.0f | %.0f (%.0f) | %s |" % (
-        case, r["N"], np, r["lig"], r["bs"], r["bs"] / r["lig"], sp, ceil, eff, r["lig_mem"], r["bs_mem"],
+        pair = paired.get(case, "")
+    print("| %s | %d | %d | %.3g | %.3g | %.2f | %s | %s | %s | %s | %.0f | %.0f (%.0f) | %s |" % (
+        case, r["N"], np, r["lig"], r["bs"], r["bs"] / r["lig"], sp, ceil, eff, pair, r["lig_mem"], r["bs_mem"],
         r["bs_heap"], r["prof"]))
 PYEOF
