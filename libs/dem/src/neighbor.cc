@@ -1,11 +1,11 @@
 #include "neighbor.h"
 
-#include "buffers.h"
-
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "buffers.h"
 
 namespace blendsim::dem::internal {
 namespace {

@@ -1215,8 +1215,9 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
 // brought up to date only when somebody looks (SyncStore), so a step streams 144 bytes per
 // particle instead of the ~400 that the store's 18 arrays plus the mirror cost. The second
 // half kick of step k and the first half kick and drift of step k+1 run in one pass
-// (Integrate<true, true>); they are the same two roundings as two separate passes, so how
-// Step() calls are chunked (and checkpoints between them) does not change a bit.
+// (IntegrateThread<true, true>, after the force loop in the same parallel region); they are
+// the same two roundings as two separate passes, so how Step() calls are chunked (and
+// checkpoints between them) does not change a bit.
 
 namespace {
 
@@ -1234,14 +1235,13 @@ inline void HalfKick(double* hh, const double* f, double h, const Vec3& g) {
 
 }  // namespace
 
-// kReduceKick: add the other threads' ghost forces to acc, then the second half kick of the
-// step whose forces were just computed. kKickDrift: the first half kick and the drift of the
-// next step. Returns the largest squared displacement since the last rebuild (kKickDrift).
-template <bool kReduceKick, bool kKickDrift>
-double Simulation::Impl::Integrate() {
+// The first half kick and drift of a Step() call, in a region of its own (the later steps
+// run theirs after the force loop). Returns the largest squared displacement since the last
+// rebuild.
+double Simulation::Impl::FirstKickDrift() {
   store_stale = true;
 #pragma omp parallel num_threads(threads)
-  IntegrateThread<kReduceKick, kKickDrift>(omp_get_thread_num());
+  IntegrateThread<false, true>(omp_get_thread_num());
   return MaxDisplacement2();
 }
 
@@ -1251,8 +1251,10 @@ double Simulation::Impl::MaxDisplacement2() const {
   return max_disp2;
 }
 
-// Thread t's part of Integrate (inside a parallel region; t's range only, after every
-// thread's forces are complete).
+// Thread t's range, inside a parallel region, after every thread's forces are complete.
+// kReduceKick: add the other threads' ghost forces to acc, then the second half kick of the
+// step whose forces were just computed. kKickDrift: the first half kick and the drift of the
+// next step, and the largest squared displacement since the last rebuild (thread_max_disp2).
 template <bool kReduceKick, bool kKickDrift>
 void Simulation::Impl::IntegrateThread(int t) {
   const double h = 0.5 * dt, step_dt = dt;
@@ -1285,7 +1287,7 @@ void Simulation::Impl::IntegrateThread(int t) {
 void Simulation::Impl::Advance(int64_t nsteps) {
   if (nsteps <= 0) return;
   double t0 = omp_get_wtime();
-  double max_disp2 = Integrate<false, true>();
+  double max_disp2 = FirstKickDrift();
   for (int64_t k = 0; k < nsteps; ++k) {
     ++step;
     UpdateWallPoses();

@@ -175,8 +175,7 @@ class Simulation::Impl {
   bool UsablePartition(const std::vector<uint32_t>& p) const;
   bool NeedsRebuild(double max_disp2) const;
   void Advance(int64_t nsteps);
-  template <bool kReduceKick, bool kKickDrift>
-  double Integrate();
+  double FirstKickDrift();
   template <bool kReduceKick, bool kKickDrift>
   void IntegrateThread(int t);
   double MaxDisplacement2() const;
