@@ -281,6 +281,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
     }
   }
   errors.RequireAtLeast("options.num_threads", o.num_threads, 0);
+  errors.RequireInRange("options.num_chunks", o.num_chunks, 0, SimulationOptions::kMaxChunks);
   for (std::size_t w = 0; w < config.walls.size(); ++w) {
     const WallSpec& spec = config.walls[w];
     const std::string path = IndexPath("walls", static_cast<int>(w));
@@ -400,7 +401,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
   s.Rebuild(nullptr);
   s.ComputeAllForces([&](int t) {
 #pragma omp barrier
-    s.ReduceGhosts(t);
+    for (int c; (c = s.integrate_queue.Next(t)) >= 0;) s.ReduceGhosts(c);
   });
   // Fingerprint of what a checkpoint must match.
   {
@@ -533,7 +534,7 @@ void Simulation::Impl::BuildWallCandidates() {
 
 bool Simulation::Impl::UsablePartition(const std::vector<uint32_t>& p) const {
   const std::size_t n = store.size();
-  if (p.size() != static_cast<std::size_t>(ThreadsFor(n)) + 1 || p.front() != 0 || p.back() != n) {
+  if (p.size() != static_cast<std::size_t>(ChunksFor(n)) + 1 || p.front() != 0 || p.back() != n) {
     return false;
   }
   return std::is_sorted(p.begin(), p.end());
@@ -542,12 +543,13 @@ bool Simulation::Impl::UsablePartition(const std::vector<uint32_t>& p) const {
 void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
   const std::size_t n = store.size();
   threads = ThreadsFor(n);
-  const int nt = threads;
+  chunks = ChunksFor(n);
+  const int nc = chunks;
   if (saved && UsablePartition(*saved)) {
     part = *saved;
   } else {
-    part.assign(nt + 1, 0);
-    part[nt] = static_cast<uint32_t>(n);
+    part.assign(nc + 1, 0);
+    part[nc] = static_cast<uint32_t>(n);
     // Cost model, in units of one pair candidate's distance test (~7 ns): per particle 3
     // (its row, the accumulation, the half kicks), per candidate 1, per touching pair 3.5 (law
     // and scatter), per wall candidate 3.5, per touching wall contact 12; a least-squares fit
@@ -571,49 +573,48 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
       cost[i + 1] = cost[i] + c;
     }
     std::size_t i = 0;
-    for (int t = 1; t < nt; ++t) {
-      const double target = cost[n] * t / nt;
+    for (int c = 1; c < nc; ++c) {
+      const double target = cost[n] * c / nc;
       while (i < n && cost[i] < target) ++i;
-      part[t] = static_cast<uint32_t>(i);
+      part[c] = static_cast<uint32_t>(i);
     }
   }
-  // Ghosts: the particles of later threads that thread t's pairs touch, compacted (sorted by
-  // index) so that the reduction reads only them; ghost_slot[t][j - part[t + 1]] is j's slot.
-  ghost.resize(nt);
-  ghost_hot.resize(nt);
-  ghost_ids.resize(nt);
-  ghost_slot.resize(nt);
-  for (int t = 0; t < nt; ++t) {
-    std::vector<uint32_t>& ids = ghost_ids[t];
+  // Ghosts: the particles of later chunks that chunk c's pairs touch, compacted (sorted by
+  // index) so that the reduction reads only them; nbr_ghost[k] is the slot of nbr[k] there.
+  ghost.resize(nc);
+  ghost_ids.resize(nc);
+  if (nc > 1) {
+    ResizeForOverwrite(nbr_ghost, nbr.size());
+  } else {
+    nbr_ghost.clear();
+  }
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int c = 0; c < nc; ++c) {
+    std::vector<uint32_t>& ids = ghost_ids[c];
     ids.clear();
-    if (t + 1 < nt) {
-      const uint32_t end = part[t + 1];
-      std::vector<uint32_t>& slot = ghost_slot[t];
-      slot.assign(n - end, 0);
-      for (uint32_t k = nbr_offsets[part[t]]; k < nbr_offsets[end]; ++k) {
-        if (nbr[k] >= end) slot[nbr[k] - end] = 1;
-      }
-      for (uint32_t j = end; j < n; ++j) {
-        if (slot[j - end]) {
-          slot[j - end] = static_cast<uint32_t>(ids.size());
-          ids.push_back(j);
-        }
-      }
-    } else {
-      ghost_slot[t].clear();
+    const uint32_t end = part[c + 1];
+    const uint32_t kb = nbr_offsets[part[c]], ke = nbr_offsets[end];
+    for (uint32_t k = kb; k < ke; ++k) {
+      if (nbr[k] >= end) ids.push_back(nbr[k]);
     }
-    ghost[t].assign(6 * ids.size(), 0.0);
-    ghost_hot[t].resize(12 * ids.size());
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    for (uint32_t k = kb; k < ke; ++k) {
+      if (nbr[k] >= end) {
+        nbr_ghost[k] =
+            static_cast<uint32_t>(std::lower_bound(ids.begin(), ids.end(), nbr[k]) - ids.begin());
+      }
+    }
+    ghost[c].assign(6 * ids.size(), 0.0);
   }
-  for (int t = 1; t < nt; ++t) ExportGhosts(t);
-  thread_wall_force.assign(nt, std::vector<Vec3>(walls.size()));
-  thread_wall_torque.assign(nt, std::vector<Vec3>(walls.size()));
-  thread_max_disp2.assign(nt, 0.0);
-  thread_batch.resize(nt);
+  chunk_wall_force.assign(std::size_t(nc) * walls.size(), Vec3{});
+  chunk_wall_torque.assign(std::size_t(nc) * walls.size(), Vec3{});
+  thread_max_disp2.assign(threads, 0.0);
+  thread_batch.resize(threads);
   nbr_active.resize(nbr_state.size());
   for (std::size_t k = 0; k < nbr_state.size(); ++k) nbr_active[k] = nbr_state[k].flags != 0;
-  thread_pair_contacts.assign(nt, 0);
-  thread_wall_contacts.assign(nt, 0);
+  thread_pair_contacts.assign(threads, 0);
+  thread_wall_contacts.assign(threads, 0);
 }
 
 namespace {
@@ -833,375 +834,374 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
   const int nm = nmat;
   const double step_dt = dt;
   const double* hot_data = hot.data();
+  const std::size_t nw = walls.size();
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    const uint32_t begin = part[t], end = part[t + 1];
-    double* gh = ghost[t].data();
-    const uint32_t* gslot = ghost_slot[t].data();
-    const double* ghot = ghost_hot[t].data();
-    // A neighbour of a later thread is read from that thread's export copy (contiguous, so
-    // the transfer between the cores streams) rather than from its `hot` lines.
-    auto neighbor_hot = [&](uint32_t j) {
-      return j < end ? hot_data + 12 * std::size_t(j) : ghot + 12 * std::size_t(gslot[j - end]);
-    };
     double* acc_data = acc.data();
-    std::fill(acc_data + 6 * std::size_t(begin), acc_data + 6 * std::size_t(end), 0.0);
-    // The writer clears its ghost buffer (the owner only reads it in ReduceGhosts): a line
-    // then crosses between the cores once per step instead of twice.
-    std::fill(ghost[t].begin(), ghost[t].end(), 0.0);
+    const uint32_t* gslot = nbr_ghost.data();
     // Written per contact, so kept on this thread's stack: vectors shared between threads
     // (their headers, or small heap blocks next to each other) would share cache lines.
-    absl::InlinedVector<Vec3, 4> wf(walls.size()), wt(walls.size());
+    absl::InlinedVector<Vec3, 4> wf(nw), wt(nw);
     absl::InlinedVector<WallHit, 16> hits;
     int64_t pc = 0, wc = 0;
     ContactGeometry g;
     g.dt = step_dt;
     ContactForces out;
     PairBatch& pb = thread_batch[t];
-    // Batches of particles: pass 1 keeps the touching candidates (branch-free distance test),
-    // pass 2 evaluates the law for them only, pass 3 accumulates in list order (the same
-    // order, hence the same sums, as one fused loop).
-    constexpr uint32_t kBatch = 64;
-    for (uint32_t i0 = begin; i0 < end;) {
-      const uint32_t i1 = end - i0 > kBatch ? i0 + kBatch : end;
-      pb.Reserve(off[i1] - off[i0], i1 - i0);
-      uint32_t* bk = pb.k.data();
-      uint32_t* bc = pb.clear.data();
-      uint32_t* row = pb.row.data();
-      uint32_t m = 0, mc = 0;
-      for (uint32_t i = i0; i < i1; ++i) {
-        const double* hi = hot_data + 12 * std::size_t(i);
-        const double xi = hi[0], yi = hi[1], zi = hi[2], ri = hi[3];
-        for (uint32_t k = off[i]; k < off[i + 1]; ++k) {
-          const double* hj = neighbor_hot(nb[k]);
-          const double dx = xi - hj[0], dy = yi - hj[1], dz = zi - hj[2];
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          const double reach = (ri + hj[3]) + range2_extra;
-          const bool touch = d2 < reach * reach;
-          bk[m] = k;
-          bc[mc] = k;
-          m += touch ? 1u : 0u;
-          mc += (touch ? 0u : 1u) & act[k];  // act is 0 or 1; no branch
-        }
-        row[i - i0] = m;
-      }
-      for (uint32_t q = 0; q < mc; ++q) {
-        st[bc[q]] = ContactState{};
-        act[bc[q]] = 0;
-      }
-      // Pass 2: the law for the touching candidates; outputs into pb.soa.
-      using B = internal::ContactBatch;
-      B& cb = pb.soa;
-      cb.n = m;
-      double* const o_fx = cb[B::kFx];
-      double* const o_fy = cb[B::kFy];
-      double* const o_fz = cb[B::kFz];
-      double* const o_tix = cb[B::kTix];
-      double* const o_tiy = cb[B::kTiy];
-      double* const o_tiz = cb[B::kTiz];
-      double* const o_tjx = cb[B::kTjx];
-      double* const o_tjy = cb[B::kTjy];
-      double* const o_tjz = cb[B::kTjz];
-      double* const o_ok = cb[B::kOk];
-      if constexpr (kBatched) {
-        cb.uniform = nm == 1;
-        cb.coefficients = cf[0];
-        cb.dt = step_dt;
-        double* const in_dx = cb[B::kDx];
-        double* const in_dy = cb[B::kDy];
-        double* const in_dz = cb[B::kDz];
-        double* const in_ri = cb[B::kRi];
-        double* const in_rj = cb[B::kRj];
-        double* const in_dvx = cb[B::kDvx];
-        double* const in_dvy = cb[B::kDvy];
-        double* const in_dvz = cb[B::kDvz];
-        double* const in_wix = cb[B::kWix];
-        double* const in_wiy = cb[B::kWiy];
-        double* const in_wiz = cb[B::kWiz];
-        double* const in_wjx = cb[B::kWjx];
-        double* const in_wjy = cb[B::kWjy];
-        double* const in_wjz = cb[B::kWjz];
-        double* const in_im = cb[B::kInvMass];
-        double* const in_ii = cb[B::kInvInertia];
-        double* const in_sx = cb[B::kSx];
-        double* const in_sy = cb[B::kSy];
-        double* const in_sz = cb[B::kSz];
-        uint32_t cc = 0;
+    for (int chunk; (chunk = force_queue.Next(t)) >= 0;) {
+      const uint32_t begin = part[chunk], end = part[chunk + 1];
+      double* gh = ghost[chunk].data();
+      std::fill(acc_data + 6 * std::size_t(begin), acc_data + 6 * std::size_t(end), 0.0);
+      // The writer clears its ghost buffer (the owner only reads it in ReduceGhosts): a line
+      // then crosses between the cores once per step instead of twice.
+      std::fill(ghost[chunk].begin(), ghost[chunk].end(), 0.0);
+      std::fill(wf.begin(), wf.end(), Vec3{});
+      std::fill(wt.begin(), wt.end(), Vec3{});
+      // Batches of particles: pass 1 keeps the touching candidates (branch-free distance test),
+      // pass 2 evaluates the law for them only, pass 3 accumulates in list order (the same
+      // order, hence the same sums, as one fused loop).
+      constexpr uint32_t kBatch = 64;
+      for (uint32_t i0 = begin; i0 < end;) {
+        const uint32_t i1 = end - i0 > kBatch ? i0 + kBatch : end;
+        pb.Reserve(off[i1] - off[i0], i1 - i0);
+        uint32_t* bk = pb.k.data();
+        uint32_t* bc = pb.clear.data();
+        uint32_t* row = pb.row.data();
+        uint32_t m = 0, mc = 0;
         for (uint32_t i = i0; i < i1; ++i) {
           const double* hi = hot_data + 12 * std::size_t(i);
-          const int mi = a.material[i];
-          for (const uint32_t ce = row[i - i0]; cc < ce; ++cc) {
-            const uint32_t k = bk[cc];
-            const uint32_t j = nb[k];
-            const double* hj = neighbor_hot(j);
-            in_dx[cc] = hi[0] - hj[0];
-            in_dy[cc] = hi[1] - hj[1];
-            in_dz[cc] = hi[2] - hj[2];
-            in_ri[cc] = hi[3];
-            in_rj[cc] = hj[3];
-            in_dvx[cc] = hi[4] - hj[4];
-            in_dvy[cc] = hi[5] - hj[5];
-            in_dvz[cc] = hi[6] - hj[6];
-            in_im[cc] = hi[7] + hj[7];
-            in_wix[cc] = hi[8];
-            in_wiy[cc] = hi[9];
-            in_wiz[cc] = hi[10];
-            in_ii[cc] = hi[11] + hj[11];
-            in_wjx[cc] = hj[8];
-            in_wjy[cc] = hj[9];
-            in_wjz[cc] = hj[10];
-            const Vec3& sp = st[k].tangential_spring;
-            in_sx[cc] = sp.x;
-            in_sy[cc] = sp.y;
-            in_sz[cc] = sp.z;
-            if (nm != 1) {
+          const double xi = hi[0], yi = hi[1], zi = hi[2], ri = hi[3];
+          for (uint32_t k = off[i]; k < off[i + 1]; ++k) {
+            const double* hj = hot_data + 12 * std::size_t(nb[k]);
+            const double dx = xi - hj[0], dy = yi - hj[1], dz = zi - hj[2];
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            const double reach = (ri + hj[3]) + range2_extra;
+            const bool touch = d2 < reach * reach;
+            bk[m] = k;
+            bc[mc] = k;
+            m += touch ? 1u : 0u;
+            mc += (touch ? 0u : 1u) & act[k];  // act is 0 or 1; no branch
+          }
+          row[i - i0] = m;
+        }
+        for (uint32_t q = 0; q < mc; ++q) {
+          st[bc[q]] = ContactState{};
+          act[bc[q]] = 0;
+        }
+        // Pass 2: the law for the touching candidates; outputs into pb.soa.
+        using B = internal::ContactBatch;
+        B& cb = pb.soa;
+        cb.n = m;
+        double* const o_fx = cb[B::kFx];
+        double* const o_fy = cb[B::kFy];
+        double* const o_fz = cb[B::kFz];
+        double* const o_tix = cb[B::kTix];
+        double* const o_tiy = cb[B::kTiy];
+        double* const o_tiz = cb[B::kTiz];
+        double* const o_tjx = cb[B::kTjx];
+        double* const o_tjy = cb[B::kTjy];
+        double* const o_tjz = cb[B::kTjz];
+        double* const o_ok = cb[B::kOk];
+        if constexpr (kBatched) {
+          cb.uniform = nm == 1;
+          cb.coefficients = cf[0];
+          cb.dt = step_dt;
+          double* const in_dx = cb[B::kDx];
+          double* const in_dy = cb[B::kDy];
+          double* const in_dz = cb[B::kDz];
+          double* const in_ri = cb[B::kRi];
+          double* const in_rj = cb[B::kRj];
+          double* const in_dvx = cb[B::kDvx];
+          double* const in_dvy = cb[B::kDvy];
+          double* const in_dvz = cb[B::kDvz];
+          double* const in_wix = cb[B::kWix];
+          double* const in_wiy = cb[B::kWiy];
+          double* const in_wiz = cb[B::kWiz];
+          double* const in_wjx = cb[B::kWjx];
+          double* const in_wjy = cb[B::kWjy];
+          double* const in_wjz = cb[B::kWjz];
+          double* const in_im = cb[B::kInvMass];
+          double* const in_ii = cb[B::kInvInertia];
+          double* const in_sx = cb[B::kSx];
+          double* const in_sy = cb[B::kSy];
+          double* const in_sz = cb[B::kSz];
+          uint32_t cc = 0;
+          for (uint32_t i = i0; i < i1; ++i) {
+            const double* hi = hot_data + 12 * std::size_t(i);
+            const int mi = a.material[i];
+            for (const uint32_t ce = row[i - i0]; cc < ce; ++cc) {
+              const uint32_t k = bk[cc];
+              const uint32_t j = nb[k];
+              const double* hj = hot_data + 12 * std::size_t(j);
+              in_dx[cc] = hi[0] - hj[0];
+              in_dy[cc] = hi[1] - hj[1];
+              in_dz[cc] = hi[2] - hj[2];
+              in_ri[cc] = hi[3];
+              in_rj[cc] = hj[3];
+              in_dvx[cc] = hi[4] - hj[4];
+              in_dvy[cc] = hi[5] - hj[5];
+              in_dvz[cc] = hi[6] - hj[6];
+              in_im[cc] = hi[7] + hj[7];
+              in_wix[cc] = hi[8];
+              in_wiy[cc] = hi[9];
+              in_wiz[cc] = hi[10];
+              in_ii[cc] = hi[11] + hj[11];
+              in_wjx[cc] = hj[8];
+              in_wjy[cc] = hj[9];
+              in_wjz[cc] = hj[10];
+              const Vec3& sp = st[k].tangential_spring;
+              in_sx[cc] = sp.x;
+              in_sy[cc] = sp.y;
+              in_sz[cc] = sp.z;
+              if (nm != 1) {
+                const ContactCoefficients& c = cf[mi * nm + a.material[j]];
+                cb[B::kYoungs][cc] = c.youngs;
+                cb[B::kShear][cc] = c.shear;
+                cb[B::kDamping][cc] = c.damping;
+                cb[B::kFriction][cc] = c.friction;
+                cb[B::kRolling][cc] = c.rolling;
+                cb[B::kTangentialDamping][cc] = c.tangential_damping_ratio;
+              }
+            }
+          }
+          internal::LawAt<kModel>::EvaluateBatch(cb);
+          const double* const o_sx = cb[B::kNsx];
+          const double* const o_sy = cb[B::kNsy];
+          const double* const o_sz = cb[B::kNsz];
+          for (uint32_t q = 0; q < m; ++q) {
+            ContactState& sk = st[bk[q]];
+            if (o_ok[q] != 0.0) {
+              sk.tangential_spring = Vec3{o_sx[q], o_sy[q], o_sz[q]};
+              sk.flags |= ContactState::kInContact;
+            } else {
+              sk = ContactState{};
+            }
+            act[bk[q]] = sk.flags != 0 ? 1 : 0;
+          }
+        } else {
+          uint32_t cc = 0;
+          for (uint32_t i = i0; i < i1; ++i) {
+            const double* hi = hot_data + 12 * std::size_t(i);
+            const double xi = hi[0], yi = hi[1], zi = hi[2], ri = hi[3];
+            const Vec3 vi{hi[4], hi[5], hi[6]};
+            const Vec3 wi{hi[8], hi[9], hi[10]};
+            const double imi = hi[7], iii = hi[11];
+            const int mi = a.material[i];
+            for (const uint32_t ce = row[i - i0]; cc < ce; ++cc) {
+              const uint32_t k = bk[cc];
+              const uint32_t j = nb[k];
+              const double* hj = hot_data + 12 * std::size_t(j);
+              const double dx = xi - hj[0], dy = yi - hj[1], dz = zi - hj[2];
+              const double d2 = dx * dx + dy * dy + dz * dz;
+              const double rj = hj[3];
+              const double rsum = ri + rj;
+              const double d = std::sqrt(d2);
+              const double inv_d = 1.0 / d;
+              g.normal = Vec3{dx * inv_d, dy * inv_d, dz * inv_d};
+              g.overlap = rsum - d;
+              const double ai = ri - 0.5 * g.overlap, aj = rj - 0.5 * g.overlap;
+              const Vec3 wj{hj[8], hj[9], hj[10]};
+              g.relative_velocity =
+                  vi - Vec3{hj[4], hj[5], hj[6]} - Cross(ai * wi + aj * wj, g.normal);
+              g.relative_angular_velocity = wi - wj;
+              g.effective_radius = ri * rj / rsum;
+              const double ims = imi + hj[7];
+              g.effective_mass = ims > 0.0 ? 1.0 / ims : 0.0;
+              g.rolling_inverse_inertia = iii + hj[11];
               const ContactCoefficients& c = cf[mi * nm + a.material[j]];
-              cb[B::kYoungs][cc] = c.youngs;
-              cb[B::kShear][cc] = c.shear;
-              cb[B::kDamping][cc] = c.damping;
-              cb[B::kFriction][cc] = c.friction;
-              cb[B::kRolling][cc] = c.rolling;
-              cb[B::kTangentialDamping][cc] = c.tangential_damping_ratio;
+              if (!EvaluateLaw<kModel>(g, c, st[k], out)) {
+                st[k] = ContactState{};
+                act[k] = 0;
+                o_ok[cc] = 0.0;
+                continue;
+              }
+              act[k] = st[k].flags != 0 ? 1 : 0;
+              o_ok[cc] = 1.0;
+              const Vec3 f = out.normal_force * g.normal + out.tangential_force;
+              const Vec3 nxf = Cross(g.normal, out.tangential_force);
+              const Vec3 tiv = out.rolling_torque - ai * nxf;
+              const Vec3 tj = -aj * nxf - out.rolling_torque;
+              o_fx[cc] = f.x;
+              o_fy[cc] = f.y;
+              o_fz[cc] = f.z;
+              o_tix[cc] = tiv.x;
+              o_tiy[cc] = tiv.y;
+              o_tiz[cc] = tiv.z;
+              o_tjx[cc] = tj.x;
+              o_tjy[cc] = tj.y;
+              o_tjz[cc] = tj.z;
             }
           }
         }
-        internal::LawAt<kModel>::EvaluateBatch(cb);
-        const double* const o_sx = cb[B::kNsx];
-        const double* const o_sy = cb[B::kNsy];
-        const double* const o_sz = cb[B::kNsz];
-        for (uint32_t q = 0; q < m; ++q) {
-          ContactState& sk = st[bk[q]];
-          if (o_ok[q] != 0.0) {
-            sk.tangential_spring = Vec3{o_sx[q], o_sy[q], o_sz[q]};
-            sk.flags |= ContactState::kInContact;
-          } else {
-            sk = ContactState{};
-          }
-          act[bk[q]] = sk.flags != 0 ? 1 : 0;
-        }
-      } else {
+        // Pass 3: accumulation in list order, then the walls of each particle.
         uint32_t cc = 0;
         for (uint32_t i = i0; i < i1; ++i) {
+          Vec3 fi, ti;
+          for (const uint32_t ce = row[i - i0]; cc < ce; ++cc) {
+            if (o_ok[cc] == 0.0) continue;
+            ++pc;
+            fi += Vec3{o_fx[cc], o_fy[cc], o_fz[cc]};
+            ti += Vec3{o_tix[cc], o_tiy[cc], o_tiz[cc]};
+            const uint32_t j = nb[bk[cc]];
+            double* q = j < end ? acc_data + 6 * std::size_t(j) : gh + 6 * gslot[bk[cc]];
+            q[0] -= o_fx[cc];
+            q[1] -= o_fy[cc];
+            q[2] -= o_fz[cc];
+            q[3] += o_tjx[cc];
+            q[4] += o_tjy[cc];
+            q[5] += o_tjz[cc];
+          }
           const double* hi = hot_data + 12 * std::size_t(i);
           const double xi = hi[0], yi = hi[1], zi = hi[2], ri = hi[3];
           const Vec3 vi{hi[4], hi[5], hi[6]};
           const Vec3 wi{hi[8], hi[9], hi[10]};
           const double imi = hi[7], iii = hi[11];
           const int mi = a.material[i];
-          for (const uint32_t ce = row[i - i0]; cc < ce; ++cc) {
-            const uint32_t k = bk[cc];
-            const uint32_t j = nb[k];
-            const double* hj = neighbor_hot(j);
-            const double dx = xi - hj[0], dy = yi - hj[1], dz = zi - hj[2];
-            const double d2 = dx * dx + dy * dy + dz * dz;
-            const double rj = hj[3];
-            const double rsum = ri + rj;
-            const double d = std::sqrt(d2);
-            const double inv_d = 1.0 / d;
-            g.normal = Vec3{dx * inv_d, dy * inv_d, dz * inv_d};
-            g.overlap = rsum - d;
-            const double ai = ri - 0.5 * g.overlap, aj = rj - 0.5 * g.overlap;
-            const Vec3 wj{hj[8], hj[9], hj[10]};
-            g.relative_velocity =
-                vi - Vec3{hj[4], hj[5], hj[6]} - Cross(ai * wi + aj * wj, g.normal);
-            g.relative_angular_velocity = wi - wj;
-            g.effective_radius = ri * rj / rsum;
-            const double ims = imi + hj[7];
-            g.effective_mass = ims > 0.0 ? 1.0 / ims : 0.0;
-            g.rolling_inverse_inertia = iii + hj[11];
-            const ContactCoefficients& c = cf[mi * nm + a.material[j]];
-            if (!EvaluateLaw<kModel>(g, c, st[k], out)) {
-              st[k] = ContactState{};
-              act[k] = 0;
-              o_ok[cc] = 0.0;
-              continue;
-            }
-            act[k] = st[k].flags != 0 ? 1 : 0;
-            o_ok[cc] = 1.0;
-            const Vec3 f = out.normal_force * g.normal + out.tangential_force;
-            const Vec3 nxf = Cross(g.normal, out.tangential_force);
-            const Vec3 tiv = out.rolling_torque - ai * nxf;
-            const Vec3 tj = -aj * nxf - out.rolling_torque;
-            o_fx[cc] = f.x;
-            o_fy[cc] = f.y;
-            o_fz[cc] = f.z;
-            o_tix[cc] = tiv.x;
-            o_tiy[cc] = tiv.y;
-            o_tiz[cc] = tiv.z;
-            o_tjx[cc] = tj.x;
-            o_tjy[cc] = tj.y;
-            o_tjz[cc] = tj.z;
-          }
-        }
-      }
-      // Pass 3: accumulation in list order, then the walls of each particle.
-      uint32_t cc = 0;
-      for (uint32_t i = i0; i < i1; ++i) {
-        Vec3 fi, ti;
-        for (const uint32_t ce = row[i - i0]; cc < ce; ++cc) {
-          if (o_ok[cc] == 0.0) continue;
-          ++pc;
-          fi += Vec3{o_fx[cc], o_fy[cc], o_fz[cc]};
-          ti += Vec3{o_tix[cc], o_tiy[cc], o_tiz[cc]};
-          const uint32_t j = nb[bk[cc]];
-          double* q = j < end ? acc_data + 6 * std::size_t(j) : gh + 6 * gslot[j - end];
-          q[0] -= o_fx[cc];
-          q[1] -= o_fy[cc];
-          q[2] -= o_fz[cc];
-          q[3] += o_tjx[cc];
-          q[4] += o_tjy[cc];
-          q[5] += o_tjz[cc];
-        }
-        const double* hi = hot_data + 12 * std::size_t(i);
-        const double xi = hi[0], yi = hi[1], zi = hi[2], ri = hi[3];
-        const Vec3 vi{hi[4], hi[5], hi[6]};
-        const Vec3 wi{hi[8], hi[9], hi[10]};
-        const double imi = hi[7], iii = hi[11];
-        const int mi = a.material[i];
-        // Wall contacts of particle i (same law evaluation; the other body is a wall).
-        const uint32_t wb = wall_offsets[i], we = wall_offsets[i + 1];
-        if (wb != we) {
-          const Vec3 x{xi, yi, zi};
-          uint32_t k = wb;
-          while (k < we) {
-            const uint32_t w = wall_cand[k].wall;
-            uint32_t kend = k;
-            while (kend < we && wall_cand[kend].wall == w) ++kend;
-            const WallRuntime& wall = walls[w];
-            const Vec3 X = wall.pose.ToBody(x);
-            const ContactCoefficients& c = cf[mi * nm + wall.spec.material];
-            const double touch = ri + range2_extra;
-            hits.clear();
-            for (uint32_t q = k; q < kend; ++q) {
-              WallHit h;
-              h.k = q;
-              if (wall.kind == WallKind::kMesh) {
-                const uint32_t tri = wall_cand[q].feature;
-                const internal::MeshTriangle& T = wall.mesh.triangles[tri];
-                // The distance to the triangle is at least the distance to its plane.
-                const double plane = Dot(X - T.a, T.normal);
-                if (plane >= touch || plane <= -touch) {
-                  if (wall_state[q].flags) wall_state[q] = ContactState{};
-                  continue;
-                }
-                const auto cp = internal::ClosestPointOnTriangle(T, X);
-                h.point = cp.point;
-                h.feature = cp.feature;
-                h.triangle = tri;
-                h.feature_id = cp.feature == Feature::kFace   ? tri
-                               : cp.feature == Feature::kEdge ? T.e[cp.local]
-                                                              : T.v[cp.local];
-                const Vec3 e = X - cp.point;
-                h.distance = std::sqrt(Norm2(e));
-              } else {
-                Vec3 nrm;
-                AnalyticClosest(wall, X, h.point, nrm, h.distance);
-              }
-              if (h.distance < touch) {
-                hits.push_back(h);
-              } else if (wall_state[q].flags) {
-                wall_state[q] = ContactState{};
-              }
-            }
-            if (wall.kind == WallKind::kMesh && hits.size() > 1) {
-              // One contact per feature: an edge (vertex) covered by a touched face (face or
-              // edge) of an adjacent triangle is dropped, duplicates of one feature merged;
-              // the history of a dropped contact moves to the one that covers it.
-              auto covers = [&](const WallHit& big, const WallHit& small) {
-                const internal::MeshTriangle& T = wall.mesh.triangles[big.triangle];
-                if (small.feature == Feature::kEdge) {
-                  if (big.feature == Feature::kFace) {
-                    return T.e[0] == small.feature_id || T.e[1] == small.feature_id ||
-                           T.e[2] == small.feature_id;
-                  }
-                  return big.feature == Feature::kEdge && big.feature_id == small.feature_id;
-                }
-                if (small.feature == Feature::kVertex) {
-                  if (big.feature == Feature::kFace) {
-                    return T.v[0] == small.feature_id || T.v[1] == small.feature_id ||
-                           T.v[2] == small.feature_id;
-                  }
-                  if (big.feature == Feature::kEdge) {
-                    const auto& ev = wall.mesh.edge_vertices[big.feature_id];
-                    return ev[0] == small.feature_id || ev[1] == small.feature_id;
-                  }
-                  return big.feature == Feature::kVertex && big.feature_id == small.feature_id;
-                }
-                return big.feature == Feature::kFace && big.feature_id == small.feature_id;
-              };
-              for (std::size_t p = 0; p < hits.size(); ++p) {
-                WallHit& h = hits[p];
-                for (std::size_t q = 0; q < hits.size() && h.keep; ++q) {
-                  if (q == p || !hits[q].keep) continue;
-                  const WallHit& o = hits[q];
-                  const bool same = o.feature == h.feature && o.feature_id == h.feature_id;
-                  if (!covers(o, h)) continue;
-                  // Of duplicates keep the one with live history, else the first.
-                  if (same && !(wall_state[h.k].active() == wall_state[o.k].active()
-                                    ? q < p
-                                    : wall_state[o.k].active())) {
+          // Wall contacts of particle i (same law evaluation; the other body is a wall).
+          const uint32_t wb = wall_offsets[i], we = wall_offsets[i + 1];
+          if (wb != we) {
+            const Vec3 x{xi, yi, zi};
+            uint32_t k = wb;
+            while (k < we) {
+              const uint32_t w = wall_cand[k].wall;
+              uint32_t kend = k;
+              while (kend < we && wall_cand[kend].wall == w) ++kend;
+              const WallRuntime& wall = walls[w];
+              const Vec3 X = wall.pose.ToBody(x);
+              const ContactCoefficients& c = cf[mi * nm + wall.spec.material];
+              const double touch = ri + range2_extra;
+              hits.clear();
+              for (uint32_t q = k; q < kend; ++q) {
+                WallHit h;
+                h.k = q;
+                if (wall.kind == WallKind::kMesh) {
+                  const uint32_t tri = wall_cand[q].feature;
+                  const internal::MeshTriangle& T = wall.mesh.triangles[tri];
+                  // The distance to the triangle is at least the distance to its plane.
+                  const double plane = Dot(X - T.a, T.normal);
+                  if (plane >= touch || plane <= -touch) {
+                    if (wall_state[q].flags) wall_state[q] = ContactState{};
                     continue;
                   }
-                  h.keep = false;
-                  if (wall_state[h.k].active() && !wall_state[o.k].active()) {
-                    wall_state[o.k] = wall_state[h.k];
-                  }
-                  wall_state[h.k] = ContactState{};
+                  const auto cp = internal::ClosestPointOnTriangle(T, X);
+                  h.point = cp.point;
+                  h.feature = cp.feature;
+                  h.triangle = tri;
+                  h.feature_id = cp.feature == Feature::kFace   ? tri
+                                 : cp.feature == Feature::kEdge ? T.e[cp.local]
+                                                                : T.v[cp.local];
+                  const Vec3 e = X - cp.point;
+                  h.distance = std::sqrt(Norm2(e));
+                } else {
+                  Vec3 nrm;
+                  AnalyticClosest(wall, X, h.point, nrm, h.distance);
+                }
+                if (h.distance < touch) {
+                  hits.push_back(h);
+                } else if (wall_state[q].flags) {
+                  wall_state[q] = ContactState{};
                 }
               }
-            }
-            const Mat3 rot = PoseRotation(wall.pose);
-            const Vec3 ref = wall.pose.ToWorld(wall.torque_reference_body);
-            for (const WallHit& h : hits) {
-              if (!h.keep) continue;
-              Vec3 nb_body;
-              if (wall.kind == WallKind::kMesh) {
-                nb_body = h.distance > 0.0 ? (1.0 / h.distance) * (X - h.point)
-                                           : wall.mesh.triangles[h.triangle].normal;
-              } else {
-                Vec3 cp;
-                double dist;
-                AnalyticClosest(wall, X, cp, nb_body, dist);
+              if (wall.kind == WallKind::kMesh && hits.size() > 1) {
+                // One contact per feature: an edge (vertex) covered by a touched face (face or
+                // edge) of an adjacent triangle is dropped, duplicates of one feature merged;
+                // the history of a dropped contact moves to the one that covers it.
+                auto covers = [&](const WallHit& big, const WallHit& small) {
+                  const internal::MeshTriangle& T = wall.mesh.triangles[big.triangle];
+                  if (small.feature == Feature::kEdge) {
+                    if (big.feature == Feature::kFace) {
+                      return T.e[0] == small.feature_id || T.e[1] == small.feature_id ||
+                             T.e[2] == small.feature_id;
+                    }
+                    return big.feature == Feature::kEdge && big.feature_id == small.feature_id;
+                  }
+                  if (small.feature == Feature::kVertex) {
+                    if (big.feature == Feature::kFace) {
+                      return T.v[0] == small.feature_id || T.v[1] == small.feature_id ||
+                             T.v[2] == small.feature_id;
+                    }
+                    if (big.feature == Feature::kEdge) {
+                      const auto& ev = wall.mesh.edge_vertices[big.feature_id];
+                      return ev[0] == small.feature_id || ev[1] == small.feature_id;
+                    }
+                    return big.feature == Feature::kVertex && big.feature_id == small.feature_id;
+                  }
+                  return big.feature == Feature::kFace && big.feature_id == small.feature_id;
+                };
+                for (std::size_t p = 0; p < hits.size(); ++p) {
+                  WallHit& h = hits[p];
+                  for (std::size_t q = 0; q < hits.size() && h.keep; ++q) {
+                    if (q == p || !hits[q].keep) continue;
+                    const WallHit& o = hits[q];
+                    const bool same = o.feature == h.feature && o.feature_id == h.feature_id;
+                    if (!covers(o, h)) continue;
+                    // Of duplicates keep the one with live history, else the first.
+                    if (same && !(wall_state[h.k].active() == wall_state[o.k].active()
+                                      ? q < p
+                                      : wall_state[o.k].active())) {
+                      continue;
+                    }
+                    h.keep = false;
+                    if (wall_state[h.k].active() && !wall_state[o.k].active()) {
+                      wall_state[o.k] = wall_state[h.k];
+                    }
+                    wall_state[h.k] = ContactState{};
+                  }
+                }
               }
-              g.normal = rot * nb_body;
-              g.overlap = ri - h.distance;
-              const double ai = ri - 0.5 * g.overlap;
-              const Vec3 contact = x - ai * g.normal;
-              g.relative_velocity =
-                  vi - ai * Cross(wi, g.normal) - wall.pose.PointVelocity(contact);
-              g.relative_angular_velocity = wi - wall.pose.angular_velocity_rad_s;
-              g.effective_radius = ri;
-              g.effective_mass = imi > 0.0 ? 1.0 / imi : 0.0;
-              g.rolling_inverse_inertia = iii;
-              if (!EvaluateLaw<kModel>(g, c, wall_state[h.k], out)) {
-                wall_state[h.k] = ContactState{};
-                continue;
+              const Mat3 rot = PoseRotation(wall.pose);
+              const Vec3 ref = wall.pose.ToWorld(wall.torque_reference_body);
+              for (const WallHit& h : hits) {
+                if (!h.keep) continue;
+                Vec3 nb_body;
+                if (wall.kind == WallKind::kMesh) {
+                  nb_body = h.distance > 0.0 ? (1.0 / h.distance) * (X - h.point)
+                                             : wall.mesh.triangles[h.triangle].normal;
+                } else {
+                  Vec3 cp;
+                  double dist;
+                  AnalyticClosest(wall, X, cp, nb_body, dist);
+                }
+                g.normal = rot * nb_body;
+                g.overlap = ri - h.distance;
+                const double ai = ri - 0.5 * g.overlap;
+                const Vec3 contact = x - ai * g.normal;
+                g.relative_velocity =
+                    vi - ai * Cross(wi, g.normal) - wall.pose.PointVelocity(contact);
+                g.relative_angular_velocity = wi - wall.pose.angular_velocity_rad_s;
+                g.effective_radius = ri;
+                g.effective_mass = imi > 0.0 ? 1.0 / imi : 0.0;
+                g.rolling_inverse_inertia = iii;
+                if (!EvaluateLaw<kModel>(g, c, wall_state[h.k], out)) {
+                  wall_state[h.k] = ContactState{};
+                  continue;
+                }
+                ++wc;
+                const Vec3 f = out.normal_force * g.normal + out.tangential_force;
+                fi += f;
+                ti += out.rolling_torque - ai * Cross(g.normal, out.tangential_force);
+                wf[w] -= f;
+                wt[w] -= Cross(contact - ref, f) + out.rolling_torque;
               }
-              ++wc;
-              const Vec3 f = out.normal_force * g.normal + out.tangential_force;
-              fi += f;
-              ti += out.rolling_torque - ai * Cross(g.normal, out.tangential_force);
-              wf[w] -= f;
-              wt[w] -= Cross(contact - ref, f) + out.rolling_torque;
+              k = kend;
             }
-            k = kend;
           }
+          double* q = acc_data + 6 * std::size_t(i);
+          q[0] += fi.x;
+          q[1] += fi.y;
+          q[2] += fi.z;
+          q[3] += ti.x;
+          q[4] += ti.y;
+          q[5] += ti.z;
         }
-        double* q = acc_data + 6 * std::size_t(i);
-        q[0] += fi.x;
-        q[1] += fi.y;
-        q[2] += fi.z;
-        q[3] += ti.x;
-        q[4] += ti.y;
-        q[5] += ti.z;
+        i0 = i1;
       }
-      i0 = i1;
+      std::copy(wf.begin(), wf.end(), chunk_wall_force.begin() + chunk * nw);
+      std::copy(wt.begin(), wt.end(), chunk_wall_torque.begin() + chunk * nw);
     }
     thread_pair_contacts[t] = pc;
     thread_wall_contacts[t] = wc;
-    std::copy(wf.begin(), wf.end(), thread_wall_force[t].begin());
-    std::copy(wt.begin(), wt.end(), thread_wall_torque[t].begin());
     then(t);
   }
   (void)n;
@@ -1240,6 +1240,7 @@ inline void HalfKick(double* hh, const double* f, double h, const Vec3& g) {
 // rebuild.
 double Simulation::Impl::FirstKickDrift() {
   store_stale = true;
+  integrate_queue.Reset(threads, chunks);
 #pragma omp parallel num_threads(threads)
   IntegrateThread<false, true>(omp_get_thread_num());
   return MaxDisplacement2();
@@ -1251,10 +1252,11 @@ double Simulation::Impl::MaxDisplacement2() const {
   return max_disp2;
 }
 
-// Thread t's range, inside a parallel region, after every thread's forces are complete.
-// kReduceKick: add the other threads' ghost forces to acc, then the second half kick of the
-// step whose forces were just computed. kKickDrift: the first half kick and the drift of the
-// next step, and the largest squared displacement since the last rebuild (thread_max_disp2).
+// Thread t's chunks (from integrate_queue), inside a parallel region, after every chunk's
+// forces are complete. kReduceKick: add the earlier chunks' ghost forces to acc, then the
+// second half kick of the step whose forces were just computed. kKickDrift: the first half
+// kick and the drift of the next step, and the largest squared displacement since the last
+// rebuild (thread_max_disp2: a max, so independent of which thread ran which chunk).
 template <bool kReduceKick, bool kKickDrift>
 void Simulation::Impl::IntegrateThread(int t) {
   const double h = 0.5 * dt, step_dt = dt;
@@ -1262,10 +1264,10 @@ void Simulation::Impl::IntegrateThread(int t) {
   double* hot_data = hot.data();
   const double* acc_data = acc.data();
   const double *px0 = x0.data(), *py0 = y0.data(), *pz0 = z0.data();
-  {
-    const uint32_t begin = part[t], end = part[t + 1];
-    if constexpr (kReduceKick) ReduceGhosts(t);
-    double m2 = 0.0;
+  double m2 = 0.0;
+  for (int c; (c = integrate_queue.Next(t)) >= 0;) {
+    const uint32_t begin = part[c], end = part[c + 1];
+    if constexpr (kReduceKick) ReduceGhosts(c);
     for (uint32_t i = begin; i < end; ++i) {
       double* hh = hot_data + 12 * std::size_t(i);
       const double* f = acc_data + 6 * std::size_t(i);
@@ -1279,9 +1281,8 @@ void Simulation::Impl::IntegrateThread(int t) {
         m2 = std::max(m2, ddx * ddx + ddy * ddy + ddz * ddz);
       }
     }
-    thread_max_disp2[t] = m2;
-    if constexpr (kKickDrift) ExportGhosts(t);
   }
+  thread_max_disp2[t] = m2;
 }
 
 void Simulation::Impl::Advance(int64_t nsteps) {
@@ -1335,29 +1336,22 @@ void Simulation::Impl::SyncStore() {
   }
 }
 
-// Adds the other threads' contributions to the forces of thread t's particles in acc, in
-// fixed thread order (bitwise reproducible). Called inside a parallel region.
-void Simulation::Impl::ReduceGhosts(int t) {
-  ForEachGhostOwnedBy(t, [&](int s, std::size_t slot, uint32_t j) {
+// Adds the earlier chunks' contributions to the forces of chunk c's particles in acc, in
+// fixed chunk order (bitwise reproducible). Called inside a parallel region.
+void Simulation::Impl::ReduceGhosts(int c) {
+  ForEachGhostOwnedBy(c, [&](int s, std::size_t slot, uint32_t j) {
     const double* q = ghost[s].data() + 6 * slot;
     double* p = acc.data() + 6 * std::size_t(j);
-    for (int c = 0; c < 6; ++c) p[c] += q[c];
-  });
-}
-
-// Copies the state of thread t's particles that earlier threads' pairs read into those
-// threads' ghost_hot buffers (the mirror image of ReduceGhosts).
-void Simulation::Impl::ExportGhosts(int t) {
-  ForEachGhostOwnedBy(t, [&](int s, std::size_t slot, uint32_t j) {
-    std::copy_n(hot.data() + 12 * std::size_t(j), 12, ghost_hot[s].data() + 12 * slot);
+    for (int e = 0; e < 6; ++e) p[e] += q[e];
   });
 }
 
 // Forces at the current positions and velocities (contact loop, wall loads); the ghost
-// buffers still need ReduceGhosts.
+// buffers still need ReduceGhosts. `then` takes its chunks from integrate_queue.
 void Simulation::Impl::ComputeAllForces(absl::FunctionRef<void(int)> then) {
   store_stale = true;
-  const int nt = threads;
+  force_queue.Reset(threads, chunks);
+  integrate_queue.Reset(threads, chunks);
   if (uniform_model >= 0) {
     [&]<int... K>(std::integer_sequence<int, K...>) {
       ((uniform_model == K ? (ComputeForces<K>(then), true) : false) || ...);
@@ -1367,15 +1361,16 @@ void Simulation::Impl::ComputeAllForces(absl::FunctionRef<void(int)> then) {
     ComputeForces<-1>(then);
   }
   pair_contacts = wall_contacts = 0;
-  for (int t = 0; t < nt; ++t) {
+  for (int t = 0; t < threads; ++t) {
     pair_contacts += thread_pair_contacts[t];
     wall_contacts += thread_wall_contacts[t];
   }
-  for (std::size_t w = 0; w < walls.size(); ++w) {
+  const std::size_t nw = walls.size();
+  for (std::size_t w = 0; w < nw; ++w) {
     Vec3 f, tq;
-    for (int t = 0; t < nt; ++t) {
-      f += thread_wall_force[t][w];
-      tq += thread_wall_torque[t][w];
+    for (int c = 0; c < chunks; ++c) {
+      f += chunk_wall_force[c * nw + w];
+      tq += chunk_wall_torque[c * nw + w];
     }
     walls[w].load.force_n = f;
     walls[w].load.torque_n_m = tq;
@@ -1513,8 +1508,7 @@ SimulationStats Simulation::stats() const {
   b += (m.wall_cand.capacity() + m.old_wall_cand.capacity()) * sizeof(WallCandidate);
   for (const auto& gbuf : m.ghost) b += gbuf.capacity() * 8;
   for (const auto& v : m.ghost_ids) b += v.capacity() * 4;
-  for (const auto& v : m.ghost_hot) b += v.capacity() * 8;
-  for (const auto& v : m.ghost_slot) b += v.capacity() * 4;
+  b += m.nbr_ghost.capacity() * 4;
   b += m.builder.memory_bytes() + m.order.capacity() * 4 + m.hot.capacity() * 8;
   const Impl::RebuildScratch& sc = m.rebuild_scratch;
   b += (sc.keep.capacity() + sc.sub.capacity()) * 4 +
@@ -1531,7 +1525,8 @@ SimulationStats Simulation::stats() const {
   s.seconds_neighbor = m.seconds_neighbor;
   s.seconds_force = m.seconds_force;
   s.seconds_integrate = m.seconds_integrate;
-  s.thread_ranges = m.part;
+  s.chunk_ranges = m.part;
+  s.chunks_moved = m.force_queue.moved() + m.integrate_queue.moved();
   return s;
 }
 

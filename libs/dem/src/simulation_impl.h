@@ -10,6 +10,7 @@
 
 #include "absl/functional/function_ref.h"
 #include "blendsim/dem/simulation.h"
+#include "chunk_queue.h"
 #include "contact/contact.h"
 #include "neighbor.h"
 #include "wall_geometry.h"
@@ -76,6 +77,11 @@ class Simulation::Impl {
   int max_threads = 1;  // configured
   int threads = 1;      // active: min(max_threads, n / kParticlesPerThread), set by Partition()
   static constexpr std::size_t kParticlesPerThread = 512;
+  // The force loop and the integration run over chunks of the particle order (ChunksFor);
+  // every sum's order depends on the chunks only, never on which thread ran which chunk.
+  int chunks = 1;
+  static constexpr std::size_t kParticlesPerChunk = 512;
+  static constexpr int kChunksPerThread = 16;
   uint64_t fingerprint = 0;
   std::vector<std::string> warnings;
 
@@ -104,15 +110,16 @@ class Simulation::Impl {
 
   // --- scratch (not state) ---
   internal::PairListBuilder builder;
-  std::vector<uint32_t> part;  // thread t owns particles [part[t], part[t+1])
-  // Thread t < T-1 accumulates forces on particles >= part[t+1] in ghost[t], 6 doubles per
-  // particle of ghost_ids[t] (sorted); ghost_slot[t][j - part[t+1]] is j's position there.
+  std::vector<uint32_t> part;  // chunk c is particles [part[c], part[c+1])
+  // Chunk c < C-1 accumulates forces on particles >= part[c+1] in ghost[c], 6 doubles per
+  // particle of ghost_ids[c] (sorted); for a candidate k of chunk c whose nbr[k] lies beyond
+  // the chunk, nbr_ghost[k] is that neighbour's slot there (other entries are unused).
   std::vector<std::vector<double>> ghost;
-  std::vector<std::vector<uint32_t>> ghost_ids, ghost_slot;
-  // ghost_hot[t]: copies of the `hot` rows of ghost_ids[t], written by their owners after the
-  // drift (ExportGhosts), read by thread t's force loop.
-  std::vector<std::vector<double>> ghost_hot;
-  std::vector<std::vector<Vec3>> thread_wall_force, thread_wall_torque;
+  std::vector<std::vector<uint32_t>> ghost_ids;
+  std::vector<uint32_t> nbr_ghost;
+  // Wall loads of chunk c: chunk_wall_force[c * walls.size() + w] (summed in chunk order).
+  std::vector<Vec3> chunk_wall_force, chunk_wall_torque;
+  internal::ChunkQueue force_queue, integrate_queue;
   std::vector<double> thread_max_disp2;
   std::vector<int64_t> thread_pair_contacts, thread_wall_contacts;
   // Force loop output, packed per particle (fx fy fz tx ty tz): one cache line per scatter to
@@ -166,16 +173,28 @@ class Simulation::Impl {
     return static_cast<int>(
         std::clamp<std::size_t>(n / kParticlesPerThread, 1, static_cast<std::size_t>(max_threads)));
   }
+  // options.num_chunks if set; else one chunk on one thread (no ghosts), else up to
+  // kChunksPerThread per thread, so that a slow core's share can move (ChunkQueue), and at
+  // least kParticlesPerChunk particles each.
+  int ChunksFor(std::size_t n) const {
+    if (options.num_chunks > 0) return options.num_chunks;
+    const int nt = ThreadsFor(n);
+    if (nt == 1) return 1;
+    return static_cast<int>(std::clamp<std::size_t>(n / kParticlesPerChunk, std::size_t(nt),
+                                                    std::size_t(nt) * kChunksPerThread));
+  }
+
   void UpdateWallPoses();
   void Rebuild(const std::vector<uint8_t>* remove);
   void BuildWallCandidates();
-  // Thread ranges (part), ghosts and per-thread scratch for the current lists. `saved`: the
-  // ranges a checkpoint recorded, used when they fit this simulation's thread count.
+  // Chunk ranges (part), ghosts and per-thread scratch for the current lists. `saved`: the
+  // ranges a checkpoint recorded, used when they fit this simulation's chunk count.
   void Partition(const std::vector<uint32_t>* saved = nullptr);
   bool UsablePartition(const std::vector<uint32_t>& p) const;
   bool NeedsRebuild(double max_disp2) const;
   void Advance(int64_t nsteps);
   double FirstKickDrift();
+  // Thread t's share of the chunks of integrate_queue (see IntegrateThread in simulation.cc).
   template <bool kReduceKick, bool kKickDrift>
   void IntegrateThread(int t);
   double MaxDisplacement2() const;
@@ -184,14 +203,13 @@ class Simulation::Impl {
   // its own if it needs every thread's forces).
   void ComputeAllForces(absl::FunctionRef<void(int)> then);
   void FillHot();
-  void ReduceGhosts(int t);
-  void ExportGhosts(int t);
-  // f(s, slot, j) for every ghost of an earlier thread s that thread t owns (j in t's range),
+  void ReduceGhosts(int c);
+  // f(s, slot, j) for every ghost of an earlier chunk s that chunk c owns (j in c's range),
   // s ascending, j ascending: the fixed order the reductions rely on.
   template <typename F>
-  void ForEachGhostOwnedBy(int t, F&& f) const {
-    const uint32_t begin = part[t], end = part[t + 1];
-    for (int s = 0; s < t; ++s) {
+  void ForEachGhostOwnedBy(int c, F&& f) const {
+    const uint32_t begin = part[c], end = part[c + 1];
+    for (int s = 0; s < c; ++s) {
       const std::vector<uint32_t>& ids = ghost_ids[s];
       const auto lo = std::lower_bound(ids.begin(), ids.end(), begin);
       const auto hi = std::lower_bound(lo, ids.end(), end);

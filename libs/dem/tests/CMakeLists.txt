@@ -1,7 +1,8 @@
 # DEM tests: unit (parsers, validation, rules) and physics (scenario tests against closed forms).
 blendsim_test(dem_unit_test LABELS unit
-  SOURCES materials_test.cc stl_test.cc config_test.cc
+  SOURCES materials_test.cc stl_test.cc config_test.cc chunk_queue_test.cc
   DEPS blendsim_dem)
+target_include_directories(dem_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 
 blendsim_test(dem_physics_test LABELS physics TIMEOUT 300
   SOURCES impact_test.cc rolling_jkr_test.cc conservation_test.cc mesh_neighbor_test.cc

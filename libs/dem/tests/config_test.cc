@@ -28,6 +28,7 @@ TEST(SimulationConfig, InvalidFieldsAreNamed) {
   c.walls.push_back(testing::Plane({0, 0, 0}, {0, 0, 0}, 2));
   c.options.time_step_s = -1;
   c.options.rayleigh_fraction = 2;
+  c.options.num_chunks = 5000;
   auto s = Simulation::Create(c);
   ASSERT_FALSE(s.ok());
   const std::string msg(s.status().message());
@@ -35,6 +36,7 @@ TEST(SimulationConfig, InvalidFieldsAreNamed) {
   EXPECT_THAT(msg, HasSubstr("walls[0].plane.normal must be non-zero"));
   EXPECT_THAT(msg, HasSubstr("options.time_step_s must be > 0, got -1"));
   EXPECT_THAT(msg, HasSubstr("options.rayleigh_fraction must be in (0, 1], got 2"));
+  EXPECT_THAT(msg, HasSubstr("options.num_chunks must be in [0, 4096], got 5000"));
   c.walls.clear();
   c.options = SimulationOptions{};
   auto p = Simulation::Create(c);

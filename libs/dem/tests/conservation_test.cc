@@ -178,6 +178,28 @@ TEST(Determinism, TwoRunsOnTwoThreadsAreBitwiseEqual) {
   EXPECT_TRUE(SameState(*a, *b));
 }
 
+// With the chunk count fixed, which thread runs which chunk (one thread runs them all; two
+// and three share them out as they go, timing-dependent) changes no bit.
+TEST(Determinism, FixedChunksGiveTheSameBitsOnOneTwoAndThreeThreads) {
+  std::vector<std::unique_ptr<Simulation>> runs;
+  for (int threads : {1, 2, 3}) {
+    SimulationConfig cfg = DrumConfig(threads);
+    cfg.options.num_chunks = 7;
+    runs.push_back(MustCreate(std::move(cfg)));
+    runs.back()->Step(1500);
+    EXPECT_EQ(runs.back()->stats().chunk_ranges.size(), 8u);
+  }
+  ASSERT_GE(runs[0]->particles().size(), 3 * 512u);  // large enough to run on three threads
+  EXPECT_GT(runs[0]->stats().neighbor_rebuilds, 1);
+  EXPECT_TRUE(SameState(*runs[0], *runs[1]));
+  EXPECT_TRUE(SameState(*runs[0], *runs[2]));
+  // Automatic chunks: one on one thread, several on two, so those runs round differently.
+  auto one = MustCreate(DrumConfig(1));
+  auto two = MustCreate(DrumConfig(2));
+  EXPECT_EQ(one->stats().chunk_ranges.size(), 2u);
+  EXPECT_GT(two->stats().chunk_ranges.size(), 3u);
+}
+
 TEST(Checkpoint, ResumedRunMatchesUninterruptedRunBitForBit) {
   auto straight = MustCreate(DrumConfig(2));
   straight->Step(1500);
@@ -193,12 +215,12 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRunBitForBit) {
   EXPECT_EQ(straight->particle_steps(), resumed->particle_steps());
 }
 
-// The cost model that draws the thread ranges counts touching contacts as of the last rebuild;
+// The cost model that draws the chunk ranges counts touching contacts as of the last rebuild;
 // by the time a checkpoint is written they have changed, so the ranges travel with it. Here
 // the first half of the bed is a loose lattice (no contacts), the second a pressed one: the
 // list was built (at creation) before any contact was seen, so ranges recomputed from the
 // checkpoint's contact flags would differ, and with them the rounding of the ghost sums.
-TEST(Checkpoint, ResumedRunKeepsTheThreadRangesOfTheRunThatWroteIt) {
+TEST(Checkpoint, ResumedRunKeepsTheChunkRangesOfTheRunThatWroteIt) {
   Material m = MakeMaterial(1e7 * 2.5, 0.25, 1500, 0.3, 0.4, 0.2);
   auto config = [&] {
     auto cfg = testing::OneMaterialConfig(m, 1e-5);
@@ -224,7 +246,7 @@ TEST(Checkpoint, ResumedRunKeepsTheThreadRangesOfTheRunThatWroteIt) {
   ASSERT_TRUE(first->WriteCheckpoint(buffer).ok());
   auto resumed = MustCreate(config());
   ASSERT_TRUE(resumed->ReadCheckpoint(buffer).ok());
-  EXPECT_EQ(resumed->stats().thread_ranges, first->stats().thread_ranges);
+  EXPECT_EQ(resumed->stats().chunk_ranges, first->stats().chunk_ranges);
   resumed->Step(20);
   EXPECT_EQ(straight->stats().neighbor_rebuilds, 1);
   EXPECT_TRUE(SameState(*straight, *resumed));
@@ -237,7 +259,7 @@ TEST(Checkpoint, VersionOneFileLoadsAndRecomputesTheRanges) {
   std::stringstream buffer;
   ASSERT_TRUE(first->WriteCheckpoint(buffer).ok());
   std::string v2 = buffer.str();
-  const std::size_t ranges = 8 + 4 * first->stats().thread_ranges.size();  // u64 count + u32s
+  const std::size_t ranges = 8 + 4 * first->stats().chunk_ranges.size();  // u64 count + u32s
   std::string v1 = v2.substr(0, v2.size() - 4 - ranges) + "END!";
   const uint32_t one = 1;
   std::memcpy(v1.data() + 8, &one, 4);
@@ -245,7 +267,7 @@ TEST(Checkpoint, VersionOneFileLoadsAndRecomputesTheRanges) {
   auto resumed = MustCreate(DrumConfig(2));
   ASSERT_TRUE(resumed->ReadCheckpoint(old).ok());
   EXPECT_EQ(resumed->step_count(), 50);
-  EXPECT_EQ(resumed->stats().thread_ranges.size(), 3u);
+  EXPECT_EQ(resumed->stats().chunk_ranges.size(), first->stats().chunk_ranges.size());
   resumed->Step(10);
   EXPECT_EQ(resumed->step_count(), 60);
   const uint32_t three = 3;

@@ -59,6 +59,7 @@ dem::SimulationOptions ToSimulationOptions(const v1::EngineSettings& engine, int
   if (engine.rayleigh_fraction() > 0) options.rayleigh_fraction = engine.rayleigh_fraction();
   if (engine.skin_m() > 0) options.skin_m = engine.skin_m();
   options.num_threads = threads_override > 0 ? threads_override : engine.threads();
+  options.num_chunks = engine.chunks();
   return options;
 }
 

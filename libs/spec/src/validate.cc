@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "blendsim/common/field_errors.h"
+#include "blendsim/dem/simulation.h"
 #include "blendsim/spec/limits.h"
 #include "blendsim/spec/spec_io.h"
 
@@ -287,6 +288,7 @@ absl::Status ValidateJobSpec(const v1::JobSpec& spec) {
   e.RequireInRange("engine.rayleigh_fraction", eng.rayleigh_fraction(), 0.0, 1.0);
   if (eng.has_gravity_m_s2()) CheckFinite(e, "engine.gravity_m_s2", eng.gravity_m_s2());
   e.RequireInRange("engine.threads", eng.threads(), 0, 1024);
+  e.RequireInRange("engine.chunks", eng.chunks(), 0, dem::SimulationOptions::kMaxChunks);
   e.RequireInRange("engine.skin_m", eng.skin_m(), 0.0, 1.0);
 
   const auto& out = spec.output();

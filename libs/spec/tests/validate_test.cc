@@ -80,12 +80,13 @@ TEST(ValidateJobSpec, ReportsEveryBadFieldWithPathAndRange) {
   spec.mutable_simulation()->mutable_particles(0)->set_radius_m(0);
   spec.mutable_simulation()->mutable_particles(0)->set_material("sand");
   spec.mutable_simulation()->set_duration_s(-1);
+  spec.mutable_engine()->set_chunks(-2);
   ExpectErrors(ValidateJobSpec(spec),
                {"materials[1].shear_modulus_pa must be in [1000, 1e+13], got -3",
                 "materials[0].poisson_ratio must be in (-1, 0.5), got 0.7",
                 "simulation.particles[0].radius_m must be in", "got 0",
                 "simulation.particles[0].material names unknown material \"sand\"",
-                "simulation.duration_s must be in"});
+                "simulation.duration_s must be in", "engine.chunks must be in [0, 4096], got -2"});
 }
 
 TEST(ValidateJobSpec, DuplicateMaterialNameIsRefused) {

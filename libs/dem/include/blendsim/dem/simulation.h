@@ -57,6 +57,12 @@ struct SimulationOptions {
   std::optional<Vec3> domain_max_m;
   // OpenMP threads, >= 0; 0 = omp_get_max_threads().
   int num_threads = 0;
+  // Work chunks of a step, in [0, kMaxChunks]; 0 = automatic: 1 on one thread, else
+  // clamp(n / 512, threads, 16 * threads) for n particles. The threads share the chunks out
+  // as they go (a slow core hands chunks to a fast one); the result depends on the chunks
+  // only, so a fixed count gives bitwise the same run on any number of threads.
+  int num_chunks = 0;
+  static constexpr int kMaxChunks = 4096;
 };
 
 struct SimulationConfig {
@@ -74,9 +80,14 @@ struct SimulationStats {
   int64_t wall_contacts = 0;     // particle-wall contacts at the last step
   int64_t lost_particles = 0;    // removed for leaving the domain box
   std::size_t memory_bytes = 0;  // heap held by particle arrays, lists and buffers
-  // Thread t steps particles [thread_ranges[t], thread_ranges[t + 1]) (indices of
-  // particles()), balanced at each rebuild by a cost model that counts touching contacts.
-  std::vector<uint32_t> thread_ranges;
+  // Chunk c of the force loop and the integration is particles [chunk_ranges[c],
+  // chunk_ranges[c + 1]) (indices of particles()), balanced at each rebuild by a cost model
+  // that counts touching contacts. One chunk on one thread; the threads share the chunks out
+  // as they go, and the results depend on the chunks only.
+  std::vector<uint32_t> chunk_ranges;
+  // Chunks that a thread took from another thread's share (it had finished its own) since
+  // creation: how often the balance moved. Depends on timing; never changes a result.
+  int64_t chunks_moved = 0;
   // Wall-clock seconds spent since creation in: neighbour-list rebuilds (sort, lists,
   // history transfer), contact forces (pairs and walls, reduction), integration.
   double seconds_neighbor = 0.0;
