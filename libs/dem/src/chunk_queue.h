@@ -30,9 +30,13 @@ class ChunkQueue {
     }
   }
 
-  // The next chunk for thread t, or -1 when every chunk is taken. Thread-safe.
+  // The next chunk of thread t's own share, or -1 when it is empty. Thread-safe.
+  int NextOwn(int t) { return Take(homes_[t].range, /*front=*/true); }
+
+  // The next chunk for thread t (its own, else another share's last), or -1 when every
+  // chunk is taken. Thread-safe.
   int Next(int t) {
-    if (const int c = Take(homes_[t].range, /*front=*/true); c >= 0) return c;
+    if (const int c = NextOwn(t); c >= 0) return c;
     for (int s = 1; s < threads_; ++s) {
       Home& victim = homes_[(t + s) % threads_];
       if (const int c = Take(victim.range, /*front=*/false); c >= 0) {

@@ -401,7 +401,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
   s.Rebuild(nullptr);
   s.ComputeAllForces([&](int t) {
 #pragma omp barrier
-    for (int c; (c = s.integrate_queue.Next(t)) >= 0;) s.ReduceGhosts(c);
+    for (int c; (c = s.integrate_queue.NextOwn(t)) >= 0;) s.ReduceGhosts(c);
   });
   // Fingerprint of what a checkpoint must match.
   {
@@ -580,18 +580,18 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
     }
   }
   // Ghosts: the particles of later chunks that chunk c's pairs touch, compacted (sorted by
-  // index) so that the reduction reads only them; nbr_ghost[k] is the slot of nbr[k] there.
-  ghost.resize(nc);
+  // index) so that the reduction reads only them.
   ghost_ids.resize(nc);
   if (nc > 1) {
-    ResizeForOverwrite(nbr_ghost, nbr.size());
+    ResizeForOverwrite(nbr_row, nbr.size());
   } else {
-    nbr_ghost.clear();
+    nbr_row.clear();
   }
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
   for (int c = 0; c < nc; ++c) {
     std::vector<uint32_t>& ids = ghost_ids[c];
     ids.clear();
+    if (nc == 1) continue;
     const uint32_t end = part[c + 1];
     const uint32_t kb = nbr_offsets[part[c]], ke = nbr_offsets[end];
     for (uint32_t k = kb; k < ke; ++k) {
@@ -599,13 +599,47 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
     }
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    for (uint32_t k = kb; k < ke; ++k) {
-      if (nbr[k] >= end) {
-        nbr_ghost[k] =
-            static_cast<uint32_t>(std::lower_bound(ids.begin(), ids.end(), nbr[k]) - ids.begin());
+  }
+  ghost_base.assign(nc + 1, 0);
+  for (int c = 0; c < nc; ++c) ghost_base[c + 1] = ghost_base[c] + ghost_ids[c].size();
+  const std::size_t rows = n + ghost_base[nc];
+  if (acc.capacity() < 6 * rows) acc.reserve(6 * rows + 6 * rows / 4);
+  acc.resize(6 * rows);  // keeps the particles' rows (FillHot's forces)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int c = 0; c < nc; ++c) {
+    if (nc == 1) continue;
+    const std::vector<uint32_t>& ids = ghost_ids[c];
+    const uint32_t end = part[c + 1];
+    const uint32_t base = static_cast<uint32_t>(n) + ghost_base[c];
+    for (uint32_t k = nbr_offsets[part[c]]; k < nbr_offsets[end]; ++k) {
+      const uint32_t j = nbr[k];
+      nbr_row[k] = j < end ? j
+                           : base + static_cast<uint32_t>(
+                                        std::lower_bound(ids.begin(), ids.end(), j) - ids.begin());
+    }
+  }
+  // Reduction lists: chunk s ascending, then particle ascending, grouped by the owner's chunk
+  // (a stable counting sort).
+  reduce_begin.assign(nc + 1, 0);
+  for (int s = 0; s < nc; ++s) {
+    for (uint32_t j : ghost_ids[s]) {
+      ++reduce_begin[std::upper_bound(part.begin(), part.end(), j) - part.begin()];
+    }
+  }
+  for (int c = 0; c < nc; ++c) reduce_begin[c + 1] += reduce_begin[c];
+  ResizeForOverwrite(reduce_from, reduce_begin[nc]);
+  ResizeForOverwrite(reduce_to, reduce_begin[nc]);
+  {
+    std::vector<uint32_t> fill(reduce_begin.begin(), reduce_begin.end() - 1);
+    for (int s = 0; s < nc; ++s) {
+      const std::vector<uint32_t>& ids = ghost_ids[s];
+      for (std::size_t slot = 0; slot < ids.size(); ++slot) {
+        const uint32_t j = ids[slot];
+        const auto c = std::upper_bound(part.begin(), part.end(), j) - part.begin() - 1;
+        reduce_from[fill[c]] = static_cast<uint32_t>(n + ghost_base[s] + slot);
+        reduce_to[fill[c]++] = j;
       }
     }
-    ghost[c].assign(6 * ids.size(), 0.0);
   }
   chunk_wall_force.assign(std::size_t(nc) * walls.size(), Vec3{});
   chunk_wall_torque.assign(std::size_t(nc) * walls.size(), Vec3{});
@@ -839,7 +873,8 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
   {
     const int t = omp_get_thread_num();
     double* acc_data = acc.data();
-    const uint32_t* gslot = nbr_ghost.data();
+    // The acc row of each candidate's neighbour (ghost rows for later chunks).
+    const uint32_t* nrow = chunks > 1 ? nbr_row.data() : nbr.data();
     // Written per contact, so kept on this thread's stack: vectors shared between threads
     // (their headers, or small heap blocks next to each other) would share cache lines.
     absl::InlinedVector<Vec3, 4> wf(nw), wt(nw);
@@ -851,11 +886,11 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
     PairBatch& pb = thread_batch[t];
     for (int chunk; (chunk = force_queue.Next(t)) >= 0;) {
       const uint32_t begin = part[chunk], end = part[chunk + 1];
-      double* gh = ghost[chunk].data();
       std::fill(acc_data + 6 * std::size_t(begin), acc_data + 6 * std::size_t(end), 0.0);
-      // The writer clears its ghost buffer (the owner only reads it in ReduceGhosts): a line
+      // The writer clears its ghost rows (the owner only reads them in ReduceGhosts): a line
       // then crosses between the cores once per step instead of twice.
-      std::fill(ghost[chunk].begin(), ghost[chunk].end(), 0.0);
+      std::fill(acc_data + 6 * (n + ghost_base[chunk]), acc_data + 6 * (n + ghost_base[chunk + 1]),
+                0.0);
       std::fill(wf.begin(), wf.end(), Vec3{});
       std::fill(wt.begin(), wt.end(), Vec3{});
       // Batches of particles: pass 1 keeps the touching candidates (branch-free distance test),
@@ -1043,8 +1078,7 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
             ++pc;
             fi += Vec3{o_fx[cc], o_fy[cc], o_fz[cc]};
             ti += Vec3{o_tix[cc], o_tiy[cc], o_tiz[cc]};
-            const uint32_t j = nb[bk[cc]];
-            double* q = j < end ? acc_data + 6 * std::size_t(j) : gh + 6 * gslot[bk[cc]];
+            double* q = acc_data + 6 * std::size_t(nrow[bk[cc]]);
             q[0] -= o_fx[cc];
             q[1] -= o_fy[cc];
             q[2] -= o_fz[cc];
@@ -1265,7 +1299,7 @@ void Simulation::Impl::IntegrateThread(int t) {
   const double* acc_data = acc.data();
   const double *px0 = x0.data(), *py0 = y0.data(), *pz0 = z0.data();
   double m2 = 0.0;
-  for (int c; (c = integrate_queue.Next(t)) >= 0;) {
+  for (int c; (c = integrate_queue.NextOwn(t)) >= 0;) {
     const uint32_t begin = part[c], end = part[c + 1];
     if constexpr (kReduceKick) ReduceGhosts(c);
     for (uint32_t i = begin; i < end; ++i) {
@@ -1339,11 +1373,12 @@ void Simulation::Impl::SyncStore() {
 // Adds the earlier chunks' contributions to the forces of chunk c's particles in acc, in
 // fixed chunk order (bitwise reproducible). Called inside a parallel region.
 void Simulation::Impl::ReduceGhosts(int c) {
-  ForEachGhostOwnedBy(c, [&](int s, std::size_t slot, uint32_t j) {
-    const double* q = ghost[s].data() + 6 * slot;
-    double* p = acc.data() + 6 * std::size_t(j);
-    for (int e = 0; e < 6; ++e) p[e] += q[e];
-  });
+  double* a = acc.data();
+  for (uint32_t e = reduce_begin[c]; e < reduce_begin[c + 1]; ++e) {
+    const double* q = a + 6 * std::size_t(reduce_from[e]);
+    double* p = a + 6 * std::size_t(reduce_to[e]);
+    for (int k = 0; k < 6; ++k) p[k] += q[k];
+  }
 }
 
 // Forces at the current positions and velocities (contact loop, wall loads); the ghost
@@ -1506,9 +1541,9 @@ SimulationStats Simulation::stats() const {
         m.old_wall_state.capacity()) *
        sizeof(ContactState);
   b += (m.wall_cand.capacity() + m.old_wall_cand.capacity()) * sizeof(WallCandidate);
-  for (const auto& gbuf : m.ghost) b += gbuf.capacity() * 8;
+  b += m.acc.capacity() * 8;  // forces and ghost rows
   for (const auto& v : m.ghost_ids) b += v.capacity() * 4;
-  b += m.nbr_ghost.capacity() * 4;
+  b += (m.nbr_row.capacity() + m.reduce_from.capacity() + m.reduce_to.capacity()) * 4;
   b += m.builder.memory_bytes() + m.order.capacity() * 4 + m.hot.capacity() * 8;
   const Impl::RebuildScratch& sc = m.rebuild_scratch;
   b += (sc.keep.capacity() + sc.sub.capacity()) * 4 +

@@ -111,12 +111,18 @@ class Simulation::Impl {
   // --- scratch (not state) ---
   internal::PairListBuilder builder;
   std::vector<uint32_t> part;  // chunk c is particles [part[c], part[c+1])
-  // Chunk c < C-1 accumulates forces on particles >= part[c+1] in ghost[c], 6 doubles per
-  // particle of ghost_ids[c] (sorted); for a candidate k of chunk c whose nbr[k] lies beyond
-  // the chunk, nbr_ghost[k] is that neighbour's slot there (other entries are unused).
-  std::vector<std::vector<double>> ghost;
+  // Ghost rows: chunk c accumulates the forces of its pairs on particles of later chunks in
+  // rows of its own after the particles' rows in `acc`: rows [n + ghost_base[c], n +
+  // ghost_base[c + 1]), one per particle of ghost_ids[c] (sorted). For a candidate k of chunk
+  // c, nbr_row[k] is the acc row its force on nbr[k] goes to (nbr[k] itself inside the chunk),
+  // so the scatter needs no branch; empty with one chunk (the row is nbr[k]).
+  std::vector<uint32_t> ghost_base;
   std::vector<std::vector<uint32_t>> ghost_ids;
-  std::vector<uint32_t> nbr_ghost;
+  std::vector<uint32_t> nbr_row;
+  // What ReduceGhosts(c) adds: entries [reduce_begin[c], reduce_begin[c + 1]) of reduce_from
+  // (a ghost row) and reduce_to (a particle of chunk c), sorted by (writing chunk, particle):
+  // the fixed order of the sums.
+  std::vector<uint32_t> reduce_begin, reduce_from, reduce_to;
   // Wall loads of chunk c: chunk_wall_force[c * walls.size() + w] (summed in chunk order).
   std::vector<Vec3> chunk_wall_force, chunk_wall_torque;
   internal::ChunkQueue force_queue, integrate_queue;
@@ -204,18 +210,6 @@ class Simulation::Impl {
   void ComputeAllForces(absl::FunctionRef<void(int)> then);
   void FillHot();
   void ReduceGhosts(int c);
-  // f(s, slot, j) for every ghost of an earlier chunk s that chunk c owns (j in c's range),
-  // s ascending, j ascending: the fixed order the reductions rely on.
-  template <typename F>
-  void ForEachGhostOwnedBy(int c, F&& f) const {
-    const uint32_t begin = part[c], end = part[c + 1];
-    for (int s = 0; s < c; ++s) {
-      const std::vector<uint32_t>& ids = ghost_ids[s];
-      const auto lo = std::lower_bound(ids.begin(), ids.end(), begin);
-      const auto hi = std::lower_bound(lo, ids.end(), end);
-      for (auto it = lo; it != hi; ++it) f(s, static_cast<std::size_t>(it - ids.begin()), *it);
-    }
-  }
   template <int kModel>
   void ComputeForces(absl::FunctionRef<void(int)> then);
   void ComputeWallSkin();

@@ -25,6 +25,16 @@ TEST(ChunkQueue, OneThreadRunsItsShareThenTakesTheOthersFromTheBack) {
   EXPECT_EQ(q.moved(), 7);
 }
 
+TEST(ChunkQueue, NextOwnNeverTakesFromAnotherShare) {
+  ChunkQueue q;
+  q.Reset(2, 5);  // shares [0, 2), [2, 5)
+  EXPECT_EQ(q.NextOwn(0), 0);
+  EXPECT_EQ(q.NextOwn(0), 1);
+  EXPECT_EQ(q.NextOwn(0), -1);
+  EXPECT_EQ(q.Next(1), 2);
+  EXPECT_EQ(q.moved(), 0);
+}
+
 TEST(ChunkQueue, MoreThreadsThanChunksLeavesSomeSharesEmpty) {
   ChunkQueue q;
   q.Reset(4, 2);            // shares [0, 0), [0, 1), [1, 1), [1, 2)
