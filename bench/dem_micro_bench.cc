@@ -12,8 +12,11 @@ namespace {
 using blendsim::dem::Vec3;
 namespace dem = blendsim::dem;
 
-// n^3 spheres (R = 1 mm, +-10 % radii) in a box of planes, settled briefly under gravity.
-std::unique_ptr<dem::Simulation> MakeBed(int side, int threads) {
+// n^3 spheres (R = 1 mm, +-5 % radii, 2.1 mm apart) in a box of planes, settled briefly under
+// gravity. `packed`: 2 mm apart and radii 1 mm +-0.2 %, so that about half of the lattice
+// neighbours start in contact (overlaps of at most 4 um, 0.4 % of a radius).
+std::unique_ptr<dem::Simulation> MakeBed(int side, int threads, int settle_steps = 3000,
+                                         bool packed = false) {
   dem::SimulationConfig c;
   dem::Material m;
   m.name = "m";
@@ -28,7 +31,7 @@ std::unique_ptr<dem::Simulation> MakeBed(int side, int threads) {
   c.materials.materials.push_back(m);
   c.options.time_step_s = 1e-5;
   c.options.num_threads = threads;
-  const double s = 2.1e-3, L = side * s;
+  const double s = packed ? 2.0e-3 : 2.1e-3, L = side * s;
   auto plane = [&](Vec3 x, Vec3 n) {
     dem::WallSpec w;
     w.name = "p";
@@ -47,11 +50,11 @@ std::unique_ptr<dem::Simulation> MakeBed(int side, int threads) {
       for (int k = 0; k < side; ++k) {
         dem::ParticleInit pi;
         pi.position_m = {(i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s};
-        pi.radius_m = 1e-3 * (1 + 0.05 * u(rng));
+        pi.radius_m = 1e-3 * (1 + (packed ? 0.002 : 0.05) * u(rng));
         c.particles.push_back(pi);
       }
   auto sim = std::move(*dem::Simulation::Create(std::move(c)));
-  sim->Step(3000);
+  sim->Step(settle_steps);
   return sim;
 }
 
@@ -64,6 +67,24 @@ void BM_StepDenseBed(benchmark::State& state) {
       double(sim->stats().pair_contacts + sim->stats().wall_contacts) / n;
 }
 BENCHMARK(BM_StepDenseBed)->Args({22, 1})->Args({22, 2})->Unit(benchmark::kMillisecond);
+
+// A million particles (a packed 100^3 bed after 600 steps under gravity; the study's
+// pilot-scale beds hold 179k-802k): that they fit, the heap per particle, and the speed.
+void BM_StepMillionParticles(benchmark::State& state) {
+  auto sim = MakeBed(100, static_cast<int>(state.range(0)), 600, /*packed=*/true);
+  const int64_t n = static_cast<int64_t>(sim->particles().size());
+  for (auto _ : state) sim->Step(10);
+  state.SetItemsProcessed(state.iterations() * 10 * n);  // particle-steps
+  state.counters["particles"] = double(n);
+  state.counters["heap_bytes_per_particle"] = double(sim->stats().memory_bytes) / n;
+  state.counters["contacts_per_particle"] =
+      double(sim->stats().pair_contacts + sim->stats().wall_contacts) / n;
+}
+BENCHMARK(BM_StepMillionParticles)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5)
+    ->UseRealTime();
 
 void BM_NeighborBuild(benchmark::State& state) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
