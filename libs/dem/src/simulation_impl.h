@@ -129,8 +129,9 @@ class Simulation::Impl {
   std::vector<double> thread_max_disp2;
   std::vector<int64_t> thread_pair_contacts, thread_wall_contacts;
   // Force loop output, packed per particle (fx fy fz tx ty tz): one cache line per scatter to
-  // a neighbour instead of six. After ReduceGhosts it holds the total of the last
-  // evaluation (the state the half kicks read); SyncStore copies it to the store.
+  // a neighbour instead of six; n particle rows, then the ghost rows (Partition). After
+  // ReduceGhosts the particle rows hold the total of the last evaluation (the state the half
+  // kicks read); SyncStore copies them to the store.
   std::vector<double> acc;
   // nbr_active[k] = nbr_state[k].flags != 0, so that the force loop's distance pre-filter
   // does not read the (32-byte) history of pairs that are apart (rebuilt by Partition()).
