@@ -3,10 +3,11 @@
 //   lost | u64 next_id | f64 dt, range, wall_skin | u64 n | per-particle arrays (ParticleStore
 //   order of ParticleStoreAccess::ForEachArray) | x0 y0 z0 | pair list: offsets, neighbours,
 //   states | wall list: offsets, candidates, states | u32 walls | per wall: motion, rebuild
-//   pose and region, load | thread ranges (v2: u32 vector; v1 files lack it) | "END!"
+//   pose and region, load | chunk ranges (v2: u32 vector; v1 files lack it; v2 files from
+//   before the chunks hold one range per thread) | "END!"
 // Vectors are written as u64 count + raw elements. Everything that influences the next step is
 // saved (including the neighbour lists, so the resumed run rebuilds at the same steps, and the
-// thread ranges, which the cost model drew from contact flags that have changed since).
+// chunk ranges, which the cost model drew from contact flags that have changed since).
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -210,9 +211,10 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
       return corrupt("wall feature");
     }
   }
-  // v1 files have no ranges: Partition() recomputes them (the run continues, not bitwise).
+  // v1 files have no ranges, and ranges of another chunk count do not fit: Partition()
+  // recomputes them (the run continues, not bitwise).
   std::vector<uint32_t> part;
-  if (version >= 2 && !r.Vector(part, 1u << 16)) return corrupt("thread ranges");
+  if (version >= 2 && !r.Vector(part, 1u << 16)) return corrupt("chunk ranges");
   char end[4];
   in.read(end, 4);
   if (!in || std::memcmp(end, "END!", 4) != 0) return corrupt("end marker");
