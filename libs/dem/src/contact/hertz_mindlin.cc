@@ -3,7 +3,9 @@
 // auto-vectoriser does not widen std::sqrt while it may set errno).
 #include "contact/hertz_mindlin.h"
 
+#if defined(__SSE2__)
 #include <immintrin.h>
+#endif
 
 #include <cstring>
 
@@ -11,7 +13,16 @@ namespace blendsim::dem::internal {
 
 namespace {
 
+// One native vector register per V and M: with 512-bit types on an AVX2-only CPU, GCC 12 lowers
+// the selects of M lane by lane with branches (133 jumps in the kernel; 43 % of the force loop
+// on an AMD EPYC 7002 VM, against 12 % on a machine with AVX-512).
+#if defined(__AVX512F__)
 constexpr int kLanes = 8;
+#elif defined(__AVX__)
+constexpr int kLanes = 4;
+#else
+constexpr int kLanes = 2;
+#endif
 typedef double V __attribute__((vector_size(8 * kLanes)));
 typedef long long M __attribute__((vector_size(8 * kLanes)));
 
@@ -27,12 +38,9 @@ inline V Sqrt(V x) {
 #if defined(__AVX512F__)
   return reinterpret_cast<V>(_mm512_sqrt_pd(reinterpret_cast<__m512d>(x)));
 #elif defined(__AVX__)
-  __m256d h[2];
-  std::memcpy(h, &x, sizeof x);
-  h[0] = _mm256_sqrt_pd(h[0]);
-  h[1] = _mm256_sqrt_pd(h[1]);
-  std::memcpy(&x, h, sizeof x);
-  return x;
+  return reinterpret_cast<V>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
+#elif defined(__SSE2__)
+  return reinterpret_cast<V>(_mm_sqrt_pd(reinterpret_cast<__m128d>(x)));
 #else
   for (int l = 0; l < kLanes; ++l) x[l] = std::sqrt(x[l]);
   return x;

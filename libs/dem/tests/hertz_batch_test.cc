@@ -1,0 +1,181 @@
+// The vectorised Hertz-Mindlin kernel (HertzMindlin::EvaluateBatch, the force loop's path for
+// particle pairs) against the scalar law (HertzMindlin::Evaluate, the path of wall contacts
+// and of laws without a kernel), contact by contact, with the force loop's geometry.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "contact/hertz_mindlin.h"
+#include "gtest/gtest.h"
+
+namespace blendsim::dem::internal {
+namespace {
+
+using B = ContactBatch;
+
+struct PairInput {
+  Vec3 d;  // x_i - x_j
+  double ri, rj;
+  Vec3 dv, wi, wj;  // v_i - v_j, spins
+  double inv_mass, inv_inertia;
+  Vec3 spring;
+  ContactCoefficients c;
+};
+
+// What simulation.cc's scalar path does for a particle pair: geometry, law, and the three
+// accumulation terms (force on i, torque on i, torque on j).
+struct ScalarResult {
+  bool ok = false;
+  bool stuck = false;  // below the Coulomb limit: the spring is the old one plus dt v_t
+  Vec3 f, ti, tj, spring;
+};
+ScalarResult Scalar(const PairInput& p, double dt) {
+  const double d = std::sqrt(Norm2(p.d));
+  ContactGeometry g;
+  g.dt = dt;
+  g.normal = (1.0 / d) * p.d;
+  g.overlap = p.ri + p.rj - d;
+  const double ai = p.ri - 0.5 * g.overlap, aj = p.rj - 0.5 * g.overlap;
+  g.relative_velocity = p.dv - Cross(ai * p.wi + aj * p.wj, g.normal);
+  g.relative_angular_velocity = p.wi - p.wj;
+  g.effective_radius = p.ri * p.rj / (p.ri + p.rj);
+  g.effective_mass = p.inv_mass > 0.0 ? 1.0 / p.inv_mass : 0.0;
+  g.rolling_inverse_inertia = p.inv_inertia;
+  ContactState state;
+  state.tangential_spring = p.spring;
+  state.flags = Norm2(p.spring) > 0.0 ? ContactState::kInContact : 0u;
+  ContactForces out;
+  ScalarResult r;
+  r.ok = HertzMindlin::Evaluate(g, p.c, state, out);
+  if (!r.ok) return r;
+  r.f = out.normal_force * g.normal + out.tangential_force;
+  const Vec3 nxf = Cross(g.normal, out.tangential_force);
+  r.ti = out.rolling_torque - ai * nxf;
+  r.tj = -aj * nxf - out.rolling_torque;
+  r.spring = state.tangential_spring;
+  ContactState rotated;
+  rotated.tangential_spring = p.spring;
+  RotateIntoTangentPlane(rotated, g.normal);
+  const Vec3 vt = g.relative_velocity - Dot(g.relative_velocity, g.normal) * g.normal;
+  const Vec3 increment = dt * vt;
+  r.stuck = Norm2(r.spring - (rotated.tangential_spring + increment)) <= 1e-24 * Norm2(r.spring);
+  return r;
+}
+
+Vec3 Column(ContactBatch& b, int fx, int c) { return {b[fx][c], b[fx + 1][c], b[fx + 2][c]}; }
+
+void ExpectNear(const Vec3& got, const Vec3& want, double scale, const char* what, int c) {
+  const double tol = 1e-12 * scale;
+  EXPECT_NEAR(got.x, want.x, tol) << what << " of contact " << c;
+  EXPECT_NEAR(got.y, want.y, tol) << what << " of contact " << c;
+  EXPECT_NEAR(got.z, want.z, tol) << what << " of contact " << c;
+}
+
+class HertzMindlinBatch : public ::testing::TestWithParam<bool> {};
+
+// 37 contacts (not a whole number of vectors, so the tail lanes count too) that cover every
+// select of the kernel: apart (overlap <= 0), fresh springs and old ones in another tangent
+// plane, sticking and sliding, rolling and resting spins, mu_r = 0, and (per-contact
+// coefficients) mixed materials.
+TEST_P(HertzMindlinBatch, MatchesTheScalarLawContactByContact) {
+  const bool uniform = GetParam();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto vec = [&](double s) { return Vec3{s * u(rng), s * u(rng), s * u(rng)}; };
+  ContactCoefficients base;
+  base.youngs = 1.2e7;
+  base.shear = 4.0e6;
+  base.damping = 0.9;
+  base.friction = 0.4;
+  base.rolling = 0.2;
+  base.tangential_damping_ratio = std::sqrt(4.0 * base.shear / base.youngs);
+  const double dt = 2e-6;
+  constexpr int n = 37;
+  std::vector<PairInput> pairs(n);
+  ContactBatch b;
+  b.Reserve(n);
+  b.n = n;
+  b.uniform = uniform;
+  b.coefficients = base;
+  b.dt = dt;
+  for (int c = 0; c < n; ++c) {
+    PairInput& p = pairs[c];
+    p.ri = 1e-3 * (1.0 + 0.9 * u(rng));
+    p.rj = 1e-3 * (1.0 + 0.9 * u(rng));
+    Vec3 dir = vec(1.0);
+    dir = (1.0 / std::sqrt(Norm2(dir))) * dir;
+    // Overlaps of 0-2 % of the radii sum; every seventh pair is just apart.
+    const double gap = c % 7 == 3 ? 1e-6 : -0.01 * (1.0 + u(rng)) * (p.ri + p.rj);
+    p.d = (p.ri + p.rj + gap) * dir;
+    // Every fourth pair moves slowly enough to stick.
+    p.dv = vec(c % 4 == 1 ? 1e-4 : 0.3);
+    p.wi = c % 6 == 1 ? Vec3{} : vec(c % 4 == 1 ? 0.01 : 40.0);
+    p.wj = c % 6 == 1 ? Vec3{} : vec(c % 4 == 1 ? 0.01 : 40.0);
+    p.inv_mass = 1.0 / 4e-6 + 1.0 / 9e-6;
+    p.inv_inertia = 1.0 / 1.6e-12 + 1.0 / 3.6e-12;
+    // No history (new contacts), small springs (sticking), long ones (sliding).
+    p.spring = c % 5 == 0 ? Vec3{} : vec(c % 3 == 0 ? 1e-4 : 1e-7);
+    p.c = base;
+    if (!uniform) {
+      p.c.youngs *= 1.0 + 0.5 * u(rng);
+      p.c.shear *= 1.0 + 0.5 * u(rng);
+      p.c.damping *= 1.0 + 0.5 * u(rng);
+      p.c.friction = 0.3 + 0.2 * u(rng);
+      p.c.rolling = c % 4 == 2 ? 0.0 : 0.2 + 0.1 * u(rng);
+      p.c.tangential_damping_ratio = std::sqrt(4.0 * p.c.shear / p.c.youngs);
+      b[B::kYoungs][c] = p.c.youngs;
+      b[B::kShear][c] = p.c.shear;
+      b[B::kDamping][c] = p.c.damping;
+      b[B::kFriction][c] = p.c.friction;
+      b[B::kRolling][c] = p.c.rolling;
+      b[B::kTangentialDamping][c] = p.c.tangential_damping_ratio;
+    }
+    b[B::kDx][c] = p.d.x;
+    b[B::kDy][c] = p.d.y;
+    b[B::kDz][c] = p.d.z;
+    b[B::kRi][c] = p.ri;
+    b[B::kRj][c] = p.rj;
+    b[B::kDvx][c] = p.dv.x;
+    b[B::kDvy][c] = p.dv.y;
+    b[B::kDvz][c] = p.dv.z;
+    b[B::kWix][c] = p.wi.x;
+    b[B::kWiy][c] = p.wi.y;
+    b[B::kWiz][c] = p.wi.z;
+    b[B::kWjx][c] = p.wj.x;
+    b[B::kWjy][c] = p.wj.y;
+    b[B::kWjz][c] = p.wj.z;
+    b[B::kInvMass][c] = p.inv_mass;
+    b[B::kInvInertia][c] = p.inv_inertia;
+    b[B::kSx][c] = p.spring.x;
+    b[B::kSy][c] = p.spring.y;
+    b[B::kSz][c] = p.spring.z;
+  }
+  HertzMindlin::EvaluateBatch(b);
+
+  int touching = 0, stuck = 0, sliding = 0;
+  for (int c = 0; c < n; ++c) {
+    const ScalarResult want = Scalar(pairs[c], dt);
+    ASSERT_EQ(b[B::kOk][c] != 0.0, want.ok) << "contact " << c;
+    if (!want.ok) {
+      EXPECT_EQ(Norm2(Column(b, B::kNsx, c)), 0.0) << "history of apart contact " << c;
+      continue;
+    }
+    ++touching;
+    const double force = std::sqrt(Norm2(want.f));
+    const double radius = std::max(pairs[c].ri, pairs[c].rj);
+    ExpectNear(Column(b, B::kFx, c), want.f, force, "force", c);
+    ExpectNear(Column(b, B::kTix, c), want.ti, force * radius, "torque on i", c);
+    ExpectNear(Column(b, B::kTjx, c), want.tj, force * radius, "torque on j", c);
+    ExpectNear(Column(b, B::kNsx, c), want.spring, std::sqrt(Norm2(want.spring)), "spring", c);
+    ++(want.stuck ? stuck : sliding);
+  }
+  EXPECT_GE(touching, 25);
+  EXPECT_GE(stuck, 3);  // both sides of the Coulomb cap's select were exercised
+  EXPECT_GE(sliding, 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Coefficients, HertzMindlinBatch, ::testing::Values(true, false),
+                         [](const auto& p) { return p.param ? "Uniform" : "PerContact"; });
+
+}  // namespace
+}  // namespace blendsim::dem::internal
