@@ -5,6 +5,7 @@
 //
 //   dem_case --mesh mesh.stl --particles prep.dump --dt 1e-5 --skin 5e-4 --origin 0 0 0
 //            --axis 0 1 0 --period 2.4 --phase-time 0.1 --threads 1 --warm 500 --steps 2000
+//            [--chunks K]  (engine chunks; 0 = automatic)
 #include <omp.h>
 #include <sys/resource.h>
 #include <time.h>
@@ -28,7 +29,7 @@ struct Args {
   std::string mesh, particles;
   double dt = 1e-5, skin = 5e-4, period = 2.4, phase_time = 0.0, rolling = 0.2;
   Vec3 origin, axis{0, 1, 0};
-  int threads = 1, warm = 500, steps = 2000;
+  int threads = 1, warm = 500, steps = 2000, chunks = 0;
   bool ceiling = false;
 };
 
@@ -66,6 +67,8 @@ Args Parse(int argc, char** argv) {
       a.axis = vec();
     else if (k == "--threads")
       a.threads = std::atoi(next());
+    else if (k == "--chunks")
+      a.chunks = std::atoi(next());
     else if (k == "--warm")
       a.warm = std::atoi(next());
     else if (k == "--steps")
@@ -173,6 +176,7 @@ int main(int argc, char** argv) {
   cfg.options.time_step_s = a.dt;
   cfg.options.skin_m = a.skin;
   cfg.options.num_threads = a.threads;
+  cfg.options.num_chunks = a.chunks;
   auto sim_or = dem::Simulation::Create(std::move(cfg));
   if (!sim_or.ok()) Usage(std::string(sim_or.status().message()).c_str());
   auto& sim = *sim_or;

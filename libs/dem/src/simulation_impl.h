@@ -180,15 +180,19 @@ class Simulation::Impl {
     return static_cast<int>(
         std::clamp<std::size_t>(n / kParticlesPerThread, 1, static_cast<std::size_t>(max_threads)));
   }
-  // options.num_chunks if set; else one chunk on one thread (no ghosts), else up to
+  // options.num_chunks if set; else one chunk on one thread (no ghosts), else 1 to
   // kChunksPerThread per thread, so that a slow core's share can move (ChunkQueue), and at
-  // least kParticlesPerChunk particles each.
+  // least kParticlesPerChunk particles each. A whole number per thread: with 19 chunks on 2
+  // threads one home held 10, so a chunk changed core every step and the integration, which
+  // runs each home's own chunks, was 5 % out of balance (drum_poly_10k: 18 or 20 chunks ran
+  // 2-4 % faster than 19, interleaved runs).
   int ChunksFor(std::size_t n) const {
     if (options.num_chunks > 0) return options.num_chunks;
     const int nt = ThreadsFor(n);
     if (nt == 1) return 1;
-    return static_cast<int>(std::clamp<std::size_t>(n / kParticlesPerChunk, std::size_t(nt),
-                                                    std::size_t(nt) * kChunksPerThread));
+    const std::size_t per_thread = std::clamp<std::size_t>(
+        n / (kParticlesPerChunk * std::size_t(nt)), 1, std::size_t(kChunksPerThread));
+    return static_cast<int>(per_thread * std::size_t(nt));
   }
 
   void UpdateWallPoses();

@@ -193,11 +193,14 @@ TEST(Determinism, FixedChunksGiveTheSameBitsOnOneTwoAndThreeThreads) {
   EXPECT_GT(runs[0]->stats().neighbor_rebuilds, 1);
   EXPECT_TRUE(SameState(*runs[0], *runs[1]));
   EXPECT_TRUE(SameState(*runs[0], *runs[2]));
-  // Automatic chunks: one on one thread, several on two, so those runs round differently.
+  // Automatic chunks: one on one thread, several on two (a whole number per thread, so that
+  // the homes are even), so those runs round differently.
   auto one = MustCreate(DrumConfig(1));
   auto two = MustCreate(DrumConfig(2));
   EXPECT_EQ(one->stats().chunk_ranges.size(), 2u);
-  EXPECT_GT(two->stats().chunk_ranges.size(), 3u);
+  const std::size_t two_chunks = two->stats().chunk_ranges.size() - 1;
+  EXPECT_GE(two_chunks, 2u);
+  EXPECT_EQ(two_chunks % 2, 0u);
 }
 
 TEST(Checkpoint, ResumedRunMatchesUninterruptedRunBitForBit) {
