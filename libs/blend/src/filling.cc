@@ -44,52 +44,88 @@ struct SlabInfo {
   std::vector<double> xs;                 // x of the inside samples, sorted
 };
 
+// Overlap queries of the random placement. Two grids, so that a wide size distribution (the
+// study's coarse-grained mixes span 35:1 in radius) does not put hundreds of small particles in
+// every cell of a grid sized for the largest one (the lab job's filling took 185 s, 95 % of it
+// in that loop): particles up to r_split in cells of 2 r_split (1 + gap), larger ones in cells
+// of 2 r_max (1 + gap). Each grid is searched as far as a particle of its largest radius can
+// reach, so a query answers exactly what a test against every placed particle would.
 class Placer {
  public:
-  Placer(const MeshQuery& vessel, double cell, double gap_fraction)
-      : vessel_(vessel), cell_(cell), gap_(gap_fraction) {}
+  Placer(const MeshQuery& vessel, double r_split, double r_max, double gap_fraction)
+      : vessel_(vessel),
+        gap_(gap_fraction),
+        split_(r_split),
+        grids_{Grid(r_split, gap_fraction), Grid(r_max, gap_fraction)} {}
 
   bool Fits(const Vec3& p, double r) const {
     if (!vessel_.Contains(p)) return false;
     const double wall = r * (1 + gap_);
     if (vessel_.DistanceToSurface(p, wall) < wall) return false;
-    const int64_t cx = Key(p.x()), cy = Key(p.y()), cz = Key(p.z());
-    for (int64_t dz = -1; dz <= 1; ++dz) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        for (int64_t dx = -1; dx <= 1; ++dx) {
-          auto it = grid_.find(Hash(cx + dx, cy + dy, cz + dz));
-          if (it == grid_.end()) continue;
-          for (int j : it->second) {
-            const double rj = radii_[j];
-            const double min_dist = r + rj + gap_ * std::min(r, rj);
-            if ((positions_[j] - p).squaredNorm() < min_dist * min_dist) return false;
-          }
-        }
-      }
+    for (const Grid& g : grids_) {
+      if (!g.Clear(p, r, gap_, positions_, radii_)) return false;
     }
     return true;
   }
 
   void Add(const Vec3& p, double r) {
-    const int j = static_cast<int>(positions_.size());
+    grids_[r > split_ ? 1 : 0].Insert(p, static_cast<int>(positions_.size()));
     positions_.push_back(p);
     radii_.push_back(r);
-    grid_[Hash(Key(p.x()), Key(p.y()), Key(p.z()))].push_back(j);
   }
 
  private:
-  int64_t Key(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
-  static uint64_t Hash(int64_t x, int64_t y, int64_t z) {
-    return static_cast<uint64_t>(x) * 73856093ULL ^ static_cast<uint64_t>(y) * 19349663ULL ^
-           static_cast<uint64_t>(z) * 83492791ULL;
-  }
+  class Grid {
+   public:
+    Grid(double r_top, double gap) : cell_(2 * r_top * (1 + gap)), r_top_(r_top) {}
+
+    void Insert(const Vec3& p, int j) {
+      cells_[Hash(Key(p.x()), Key(p.y()), Key(p.z()))].push_back(j);
+    }
+
+    // No particle of this grid closer to p than r + r_j + gap min(r, r_j).
+    bool Clear(const Vec3& p, double r, double gap, const std::vector<Vec3>& positions,
+               const std::vector<double>& radii) const {
+      if (cells_.empty()) return true;
+      const double reach = r + r_top_ + gap * std::min(r, r_top_);
+      const int64_t x0 = Key(p.x() - reach), x1 = Key(p.x() + reach);
+      const int64_t y0 = Key(p.y() - reach), y1 = Key(p.y() + reach);
+      const int64_t z0 = Key(p.z() - reach), z1 = Key(p.z() + reach);
+      for (int64_t cz = z0; cz <= z1; ++cz) {
+        for (int64_t cy = y0; cy <= y1; ++cy) {
+          for (int64_t cx = x0; cx <= x1; ++cx) {
+            auto it = cells_.find(Hash(cx, cy, cz));
+            if (it == cells_.end()) continue;
+            for (int j : it->second) {
+              const double rj = radii[static_cast<size_t>(j)];
+              const double min_dist = r + rj + gap * std::min(r, rj);
+              if ((positions[static_cast<size_t>(j)] - p).squaredNorm() < min_dist * min_dist) {
+                return false;
+              }
+            }
+          }
+        }
+      }
+      return true;
+    }
+
+   private:
+    int64_t Key(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
+    static uint64_t Hash(int64_t x, int64_t y, int64_t z) {
+      return static_cast<uint64_t>(x) * 73856093ULL ^ static_cast<uint64_t>(y) * 19349663ULL ^
+             static_cast<uint64_t>(z) * 83492791ULL;
+    }
+
+    double cell_, r_top_;
+    std::unordered_map<uint64_t, std::vector<int>> cells_;
+  };
 
   const MeshQuery& vessel_;
-  double cell_;
   double gap_;
+  double split_;
+  Grid grids_[2];
   std::vector<Vec3> positions_;
   std::vector<double> radii_;
-  std::unordered_map<uint64_t, std::vector<int>> grid_;
 };
 
 // What to place, in placement order.
@@ -120,7 +156,13 @@ bool PlaceRandom(const MeshQuery& vessel, const Charge& c, double api_share,
                  const FillOptions& options, double slab, int n_slabs, SlabFn& info, Rng& rng,
                  Placement& out) {
   const bool sided = c.sided;
-  Placer placer(vessel, slab, options.gap_fraction);
+  // The grids' split: the 95th percentile of the radii (by count).
+  std::vector<double> sorted(c.radii.begin(), c.radii.end());
+  const auto p95 = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() * 95 / 100);
+  std::nth_element(sorted.begin(), p95, sorted.end());
+  const double r_split = *p95;
+  const double r_max = *std::max_element(p95, sorted.end());
+  Placer placer(vessel, r_split, r_max, options.gap_fraction);
   int level[2] = {0, 0}, failures[2] = {0, 0};
   for (int i : c.order) {
     const double r = c.radii[static_cast<size_t>(i)];
