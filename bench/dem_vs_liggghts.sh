@@ -111,6 +111,9 @@ for c in "${CASES[@]}"; do
   done; done
 done
 
+# Figures depend on the CPU (the batch kernel's vector width follows it): name it.
+echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) CPUs," \
+  "$(grep -qw avx512f /proc/cpuinfo && echo AVX-512 || echo 'no AVX-512')"
 $PY - "$NMEAS" "${RESULTS[@]}" <<'PYEOF'
 import sys
 nmeas = int(sys.argv[1])
