@@ -69,6 +69,25 @@ TEST(Filling, RandomPatternIsDeterministicForASeedAndMixed) {
   EXPECT_NEAR(MeanCoordinate(*a, p, true, 2), MeanCoordinate(*a, p, false, 2), 0.015);
 }
 
+// A 12:1 size range like the study's coarse-grained mixes: the 3.5 % largest particles go into
+// the coarse grid of the overlap test, the rest into the fine one, and a query must search
+// both (a small particle next to a large one, a large one among small ones).
+TEST(Filling, WideSizeRangeUsesBothGridsWithoutOverlaps) {
+  const Vessel v = *MakePreset("lab-v-3l");
+  const MeshQuery q(v.mesh);
+  Particles p;
+  for (int i = 0; i < 3000; ++i) {
+    p.is_api.push_back(i % 8 == 0 ? 1 : 0);
+    p.radii.push_back(i % 40 == 7 ? 6e-3 : (i % 97 == 3 ? 9e-3 : 0.75e-3 + 0.25e-3 * (i % 5)));
+  }
+  FillOptions options;
+  options.pattern = LoadingPattern::kRandom;
+  absl::StatusOr<FillResult> f = FillVessel(q, p.radii, p.is_api, options);
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_FALSE(f->lattice);
+  ExpectInsideAndApart(q, p, *f);
+}
+
 TEST(Filling, TooManyParticlesIsResourceExhausted) {
   const Vessel v = *MakeDrum({0.05, 0.05, 24});
   const MeshQuery q(v.mesh);
