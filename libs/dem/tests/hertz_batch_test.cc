@@ -130,25 +130,21 @@ TEST_P(HertzMindlinBatch, MatchesTheScalarLawContactByContact) {
       b[B::kRolling][c] = p.c.rolling;
       b[B::kTangentialDamping][c] = p.c.tangential_damping_ratio;
     }
-    b[B::kDx][c] = p.d.x;
-    b[B::kDy][c] = p.d.y;
-    b[B::kDz][c] = p.d.z;
+    // Vector inputs are three consecutive fields (x, y, z).
+    auto put = [&](int f, const Vec3& v) {
+      b[f][c] = v.x;
+      b[f + 1][c] = v.y;
+      b[f + 2][c] = v.z;
+    };
+    put(B::kDx, p.d);
+    put(B::kDvx, p.dv);
+    put(B::kWix, p.wi);
+    put(B::kWjx, p.wj);
+    put(B::kSx, p.spring);
     b[B::kRi][c] = p.ri;
     b[B::kRj][c] = p.rj;
-    b[B::kDvx][c] = p.dv.x;
-    b[B::kDvy][c] = p.dv.y;
-    b[B::kDvz][c] = p.dv.z;
-    b[B::kWix][c] = p.wi.x;
-    b[B::kWiy][c] = p.wi.y;
-    b[B::kWiz][c] = p.wi.z;
-    b[B::kWjx][c] = p.wj.x;
-    b[B::kWjy][c] = p.wj.y;
-    b[B::kWjz][c] = p.wj.z;
     b[B::kInvMass][c] = p.inv_mass;
     b[B::kInvInertia][c] = p.inv_inertia;
-    b[B::kSx][c] = p.spring.x;
-    b[B::kSy][c] = p.spring.y;
-    b[B::kSz][c] = p.spring.z;
   }
   HertzMindlin::EvaluateBatch(b);
 
