@@ -15,7 +15,7 @@ namespace {
 
 // One native vector register per V and M: with 512-bit types on an AVX2-only CPU, GCC 12 lowers
 // the selects of M lane by lane with branches (133 jumps in the kernel; 43 % of the force loop
-// on an AMD EPYC 7002 VM, against 12 % on a machine with AVX-512).
+// on an AMD EPYC 7002 VM, 23 % there with 4 lanes).
 #if defined(__AVX512F__)
 constexpr int kLanes = 8;
 #elif defined(__AVX__)
