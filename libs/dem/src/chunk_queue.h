@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <thread>
 
 namespace blendsim::dem::internal {
 
@@ -79,6 +80,42 @@ class ChunkQueue {
   int threads_ = 0, capacity_ = 0;
   int64_t moved_before_ = 0;
 };
+
+// Which chunks' force loops have finished in the current force pass, so that a thread can
+// finish a chunk (reduce its ghost rows, kick, drift) as soon as the chunks it depends on are
+// done instead of at a barrier. Passes are numbered from 1; a flag holding the current pass's
+// number means done. Mark() releases the chunk's outputs (its force and ghost rows, its wall
+// loads) to the thread whose Done() sees it (acquire).
+class ChunkDone {
+ public:
+  // Outside any parallel region; every flag reads "not done" afterwards.
+  void Resize(int chunks) {
+    if (chunks != size_) {
+      flags_ = std::make_unique<Flag[]>(chunks);
+      size_ = chunks;
+    }
+  }
+  void Mark(int c, uint64_t pass) { flags_[c].pass.store(pass, std::memory_order_release); }
+  bool Done(int c, uint64_t pass) const {
+    return flags_[c].pass.load(std::memory_order_acquire) == pass;
+  }
+
+ private:
+  struct alignas(64) Flag {  // a line each: a reader polling one flag does not slow a writer
+    std::atomic<uint64_t> pass{0};
+  };
+  std::unique_ptr<Flag[]> flags_;
+  int size_ = 0;
+};
+
+// Spin-wait step: a pause hint, and a yield now and then so that a waiting thread gives its
+// core back when there are more threads than cores.
+inline void SpinPause(uint32_t& spins) {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+  if (++spins % 4096 == 0) std::this_thread::yield();
+}
 
 }  // namespace blendsim::dem::internal
 

@@ -9,7 +9,6 @@
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/container/inlined_vector.h"
-#include "absl/functional/function_ref.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "blendsim/common/field_errors.h"
@@ -399,10 +398,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
   s.UpdateWallPoses();
   // Forces at t = 0, so that the first half kick of velocity Verlet uses them.
   s.Rebuild(nullptr);
-  s.ComputeAllForces([&](int t) {
-#pragma omp barrier
-    for (int c; (c = s.integrate_queue.NextOwn(t)) >= 0;) s.ReduceGhosts(c);
-  });
+  s.ComputeAllForces(Impl::AfterForces::kReduce);
   // Fingerprint of what a checkpoint must match.
   {
     std::string f;
@@ -641,9 +637,24 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
       }
     }
   }
+  // Dependencies: the distinct writers of each chunk's reduction entries (sorted by writer).
+  dep_begin.assign(nc + 1, 0);
+  dep_chunk.clear();
+  for (int c = 0; c < nc; ++c) {
+    for (uint32_t e = reduce_begin[c]; e < reduce_begin[c + 1]; ++e) {
+      const uint32_t row = reduce_from[e] - static_cast<uint32_t>(n);
+      const auto w = static_cast<uint32_t>(
+          std::upper_bound(ghost_base.begin(), ghost_base.end(), row) - ghost_base.begin() - 1);
+      if (dep_chunk.size() == dep_begin[c] || dep_chunk.back() != w) dep_chunk.push_back(w);
+    }
+    dep_begin[c + 1] = static_cast<uint32_t>(dep_chunk.size());
+  }
+  chunk_done.Resize(nc);
   chunk_wall_force.assign(std::size_t(nc) * walls.size(), Vec3{});
   chunk_wall_torque.assign(std::size_t(nc) * walls.size(), Vec3{});
   thread_max_disp2.assign(threads, 0.0);
+  thread_wait_seconds.assign(threads, 0.0);
+  thread_done_time.assign(threads, 0.0);
   thread_batch.resize(threads);
   nbr_active.resize(nbr_state.size());
   for (std::size_t k = 0; k < nbr_state.size(); ++k) nbr_active[k] = nbr_state[k].flags != 0;
@@ -848,7 +859,7 @@ inline bool EvaluateLaw(const ContactGeometry& g, const ContactCoefficients& c, 
 }  // namespace
 
 template <int kModel>
-void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
+void Simulation::Impl::ComputeForces(AfterForces after) {
   constexpr bool kBatched = [] {
     if constexpr (kModel >= 0) {
       return requires { &internal::LawAt<kModel>::EvaluateBatch; };
@@ -869,9 +880,45 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
   const double step_dt = dt;
   const double* hot_data = hot.data();
   const std::size_t nw = walls.size();
+  const uint64_t pass = force_pass;
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
+    // Chunks this thread ran whose forces are not final yet (FinishReady).
+    absl::InlinedVector<int, 2 * kChunksPerThread> pending;
+    double max_disp2 = 0.0, finish_s = 0.0;
+    // Finishes the pending chunks whose dependencies are done; with `wait`, all of them.
+    double wait_s = 0.0;
+    auto finish_ready = [&](bool wait) {
+      uint32_t spins = 0;
+      double wait_from = 0.0;
+      while (!pending.empty()) {
+        std::size_t kept = 0;
+        for (const int c : pending) {
+          bool ready = true;
+          for (uint32_t d = dep_begin[c]; d < dep_begin[c + 1] && ready; ++d) {
+            ready = chunk_done.Done(static_cast<int>(dep_chunk[d]), pass);
+          }
+          if (!ready) {
+            pending[kept++] = c;
+            continue;
+          }
+          const double t0 = t == 0 ? omp_get_wtime() : 0.0;
+          ReduceGhosts(c);
+          if (after == AfterForces::kKick) KickChunk<true, false>(c);
+          if (after == AfterForces::kKickDrift) {
+            max_disp2 = std::max(max_disp2, KickChunk<true, true>(c));
+          }
+          if (t == 0) finish_s += omp_get_wtime() - t0;
+        }
+        pending.resize(kept);
+        if (!wait) return;
+        if (pending.empty()) break;
+        if (spins == 0) wait_from = omp_get_wtime();
+        internal::SpinPause(spins);
+      }
+      if (spins > 0) wait_s += omp_get_wtime() - wait_from;
+    };
     double* acc_data = acc.data();
     // The acc row of each candidate's neighbour (ghost rows for later chunks).
     const uint32_t* nrow = chunks > 1 ? nbr_row.data() : nbr.data();
@@ -1233,10 +1280,17 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
       }
       std::copy(wf.begin(), wf.end(), chunk_wall_force.begin() + chunk * nw);
       std::copy(wt.begin(), wt.end(), chunk_wall_torque.begin() + chunk * nw);
+      chunk_done.Mark(chunk, pass);
+      pending.push_back(chunk);
+      finish_ready(/*wait=*/false);
     }
+    finish_ready(/*wait=*/true);
     thread_pair_contacts[t] = pc;
     thread_wall_contacts[t] = wc;
-    then(t);
+    if (after == AfterForces::kKickDrift) thread_max_disp2[t] = max_disp2;
+    if (t == 0) finish_seconds = finish_s;
+    thread_wait_seconds[t] = wait_s;
+    thread_done_time[t] = omp_get_wtime();
   }
   (void)n;
 }
@@ -1248,10 +1302,12 @@ void Simulation::Impl::ComputeForces(absl::FunctionRef<void(int)> then) {
 // `acc` (the reduced force and torque of the last evaluation); the store's SoA arrays are
 // brought up to date only when somebody looks (SyncStore), so a step streams 144 bytes per
 // particle instead of the ~400 that the store's 18 arrays plus the mirror cost. The second
-// half kick of step k and the first half kick and drift of step k+1 run in one pass
-// (IntegrateThread<true, true>, after the force loop in the same parallel region); they are
-// the same two roundings as two separate passes, so how Step() calls are chunked (and
-// checkpoints between them) does not change a bit.
+// half kick of step k and the first half kick and drift of step k+1 run together, chunk by
+// chunk, inside the force pass (AfterForces::kKickDrift): a chunk is kicked as soon as its
+// forces are final, by the thread that computed them, while its rows are still in that
+// core's cache and with no barrier between forces and kicks. They are the same two roundings
+// as two separate passes, so how Step() calls are chunked (and checkpoints between them) does
+// not change a bit, and neither does which thread kicked which chunk.
 
 namespace {
 
@@ -1270,53 +1326,51 @@ inline void HalfKick(double* hh, const double* f, double h, const Vec3& g) {
 }  // namespace
 
 // The first half kick and drift of a Step() call, in a region of its own (the later steps
-// run theirs after the force loop). Returns the largest squared displacement since the last
+// run theirs in the force pass). Returns the largest squared displacement since the last
 // rebuild.
 double Simulation::Impl::FirstKickDrift() {
   store_stale = true;
   integrate_queue.Reset(threads, chunks);
 #pragma omp parallel num_threads(threads)
-  IntegrateThread<false, true>(omp_get_thread_num());
+  {
+    const int t = omp_get_thread_num();
+    double m2 = 0.0;
+    for (int c; (c = integrate_queue.NextOwn(t)) >= 0;)
+      m2 = std::max(m2, KickChunk<false, true>(c));
+    thread_max_disp2[t] = m2;
+  }
   return MaxDisplacement2();
 }
 
+// A max over threads, hence independent of which thread kicked which chunk.
 double Simulation::Impl::MaxDisplacement2() const {
   double max_disp2 = 0.0;
   for (int t = 0; t < threads; ++t) max_disp2 = std::max(max_disp2, thread_max_disp2[t]);
   return max_disp2;
 }
 
-// Thread t's chunks (from integrate_queue), inside a parallel region, after every chunk's
-// forces are complete. kReduceKick: add the earlier chunks' ghost forces to acc, then the
-// second half kick of the step whose forces were just computed. kKickDrift: the first half
-// kick and the drift of the next step, and the largest squared displacement since the last
-// rebuild (thread_max_disp2: a max, so independent of which thread ran which chunk).
-template <bool kReduceKick, bool kKickDrift>
-void Simulation::Impl::IntegrateThread(int t) {
+template <bool kSecondKick, bool kKickDrift>
+double Simulation::Impl::KickChunk(int c) {
   const double h = 0.5 * dt, step_dt = dt;
   const Vec3 g = options.gravity_m_s2;
   double* hot_data = hot.data();
   const double* acc_data = acc.data();
   const double *px0 = x0.data(), *py0 = y0.data(), *pz0 = z0.data();
   double m2 = 0.0;
-  for (int c; (c = integrate_queue.NextOwn(t)) >= 0;) {
-    const uint32_t begin = part[c], end = part[c + 1];
-    if constexpr (kReduceKick) ReduceGhosts(c);
-    for (uint32_t i = begin; i < end; ++i) {
-      double* hh = hot_data + 12 * std::size_t(i);
-      const double* f = acc_data + 6 * std::size_t(i);
-      if constexpr (kReduceKick) HalfKick(hh, f, h, g);
-      if constexpr (kKickDrift) {
-        HalfKick(hh, f, h, g);
-        hh[0] += step_dt * hh[4];
-        hh[1] += step_dt * hh[5];
-        hh[2] += step_dt * hh[6];
-        const double ddx = hh[0] - px0[i], ddy = hh[1] - py0[i], ddz = hh[2] - pz0[i];
-        m2 = std::max(m2, ddx * ddx + ddy * ddy + ddz * ddz);
-      }
+  for (uint32_t i = part[c], end = part[c + 1]; i < end; ++i) {
+    double* hh = hot_data + 12 * std::size_t(i);
+    const double* f = acc_data + 6 * std::size_t(i);
+    if constexpr (kSecondKick) HalfKick(hh, f, h, g);
+    if constexpr (kKickDrift) {
+      HalfKick(hh, f, h, g);
+      hh[0] += step_dt * hh[4];
+      hh[1] += step_dt * hh[5];
+      hh[2] += step_dt * hh[6];
+      const double ddx = hh[0] - px0[i], ddy = hh[1] - py0[i], ddz = hh[2] - pz0[i];
+      m2 = std::max(m2, ddx * ddx + ddy * ddy + ddz * ddz);
     }
   }
-  thread_max_disp2[t] = m2;
+  return m2;
 }
 
 void Simulation::Impl::Advance(int64_t nsteps) {
@@ -1329,19 +1383,10 @@ void Simulation::Impl::Advance(int64_t nsteps) {
     const double t_drift = omp_get_wtime();
     if (need_rebuild || NeedsRebuild(max_disp2)) Rebuild(nullptr);
     const double t_rebuilt = omp_get_wtime();
-    // Forces, then (after a barrier, in the same parallel region: one fork per step) the
-    // second half kick and the next step's first half kick and drift.
-    double t_forces = 0.0;
+    // Forces, each chunk's second half kick and (but in the last step) the next step's first
+    // half kick and drift: one parallel region per step.
     const bool last = k + 1 == nsteps;
-    ComputeAllForces([&](int t) {
-#pragma omp barrier
-      if (t == 0) t_forces = omp_get_wtime();
-      if (last) {
-        IntegrateThread<true, false>(t);
-      } else {
-        IntegrateThread<true, true>(t);
-      }
-    });
+    ComputeAllForces(last ? AfterForces::kKick : AfterForces::kKickDrift);
     if (!last) max_disp2 = MaxDisplacement2();
     for (auto& w : walls) {
       w.load.impulse_n_s += dt * w.load.force_n;
@@ -1349,9 +1394,11 @@ void Simulation::Impl::Advance(int64_t nsteps) {
     }
     particle_steps += static_cast<int64_t>(store.size());
     const double t_end = omp_get_wtime();
-    seconds_integrate += (t_drift - t0) + (t_end - t_forces);
+    // The kicks overlap the other threads' forces; thread 0's time in them counts as
+    // integration.
+    seconds_integrate += (t_drift - t0) + finish_seconds;
     seconds_neighbor += t_rebuilt - t_drift;
-    seconds_force += t_forces - t_rebuilt;
+    seconds_force += (t_end - t_rebuilt) - finish_seconds;
     t0 = t_end;
   }
 }
@@ -1381,22 +1428,24 @@ void Simulation::Impl::ReduceGhosts(int c) {
   }
 }
 
-// Forces at the current positions and velocities (contact loop, wall loads); the ghost
-// buffers still need ReduceGhosts. `then` takes its chunks from integrate_queue.
-void Simulation::Impl::ComputeAllForces(absl::FunctionRef<void(int)> then) {
+// Forces at the current positions and velocities (contact loop, ghost rows reduced, wall
+// loads), and what `after` asks for.
+void Simulation::Impl::ComputeAllForces(AfterForces after) {
   store_stale = true;
   force_queue.Reset(threads, chunks);
-  integrate_queue.Reset(threads, chunks);
+  ++force_pass;
   if (uniform_model >= 0) {
     [&]<int... K>(std::integer_sequence<int, K...>) {
-      ((uniform_model == K ? (ComputeForces<K>(then), true) : false) || ...);
+      ((uniform_model == K ? (ComputeForces<K>(after), true) : false) || ...);
     }
     (std::make_integer_sequence<int, internal::ContactLaws::kCount>{});
   } else {
-    ComputeForces<-1>(then);
+    ComputeForces<-1>(after);
   }
+  const double t_joined = omp_get_wtime();
   pair_contacts = wall_contacts = 0;
   for (int t = 0; t < threads; ++t) {
+    seconds_waiting += thread_wait_seconds[t] + (t_joined - thread_done_time[t]);
     pair_contacts += thread_pair_contacts[t];
     wall_contacts += thread_wall_contacts[t];
   }
@@ -1560,6 +1609,7 @@ SimulationStats Simulation::stats() const {
   s.seconds_neighbor = m.seconds_neighbor;
   s.seconds_force = m.seconds_force;
   s.seconds_integrate = m.seconds_integrate;
+  s.seconds_waiting = m.seconds_waiting;
   s.chunk_ranges = m.part;
   s.chunks_moved = m.force_queue.moved() + m.integrate_queue.moved();
   return s;

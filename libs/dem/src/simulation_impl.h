@@ -123,10 +123,19 @@ class Simulation::Impl {
   // (a ghost row) and reduce_to (a particle of chunk c), sorted by (writing chunk, particle):
   // the fixed order of the sums.
   std::vector<uint32_t> reduce_begin, reduce_from, reduce_to;
+  // The chunks whose force loops write ghost rows into chunk c (and read its particles'
+  // rows): dep_chunk[dep_begin[c] .. dep_begin[c + 1]), ascending, all earlier than c. Once
+  // they and c are done, c's forces are final and nobody reads its rows in this pass any
+  // more, so it can be kicked and drifted while other chunks' forces still run.
+  std::vector<uint32_t> dep_begin, dep_chunk;
+  internal::ChunkDone chunk_done;
+  uint64_t force_pass = 0;  // numbers the force passes for chunk_done
   // Wall loads of chunk c: chunk_wall_force[c * walls.size() + w] (summed in chunk order).
   std::vector<Vec3> chunk_wall_force, chunk_wall_torque;
-  internal::ChunkQueue force_queue, integrate_queue;
+  internal::ChunkQueue force_queue, integrate_queue;  // integrate_queue: FirstKickDrift only
   std::vector<double> thread_max_disp2;
+  double finish_seconds = 0.0;  // thread 0's time kicking chunks in the last force pass
+  std::vector<double> thread_wait_seconds, thread_done_time;  // of the last force pass
   std::vector<int64_t> thread_pair_contacts, thread_wall_contacts;
   // Force loop output, packed per particle (fx fy fz tx ty tz): one cache line per scatter to
   // a neighbour instead of six; n particle rows, then the ghost rows (Partition). After
@@ -153,7 +162,8 @@ class Simulation::Impl {
   };
   std::vector<PairBatch> thread_batch;
   int64_t pair_contacts = 0, wall_contacts = 0;
-  double seconds_neighbor = 0.0, seconds_force = 0.0, seconds_integrate = 0.0;
+  double seconds_neighbor = 0.0, seconds_force = 0.0, seconds_integrate = 0.0,
+         seconds_waiting = 0.0;
   std::vector<uint32_t> old_nbr_offsets, old_nbr, old_wall_offsets;
   std::vector<internal::ContactState> old_nbr_state, old_wall_state;
   std::vector<internal::WallCandidate> old_wall_cand;
@@ -184,8 +194,8 @@ class Simulation::Impl {
   // kChunksPerThread per thread, so that a slow core's share can move (ChunkQueue), and at
   // least kParticlesPerChunk particles each. A whole number per thread: with 19 chunks on 2
   // threads one home held 10, so a chunk changed core every step and the integration, which
-  // runs each home's own chunks, was 5 % out of balance (drum_poly_10k: 18 or 20 chunks ran
-  // 2-4 % faster than 19, interleaved runs).
+  // then ran each home's own chunks, was 5 % out of balance (drum_poly_10k: 18 or 20 chunks
+  // ran 2-4 % faster than 19, interleaved runs).
   int ChunksFor(std::size_t n) const {
     if (options.num_chunks > 0) return options.num_chunks;
     const int nt = ThreadsFor(n);
@@ -205,18 +215,22 @@ class Simulation::Impl {
   bool NeedsRebuild(double max_disp2) const;
   void Advance(int64_t nsteps);
   double FirstKickDrift();
-  // Thread t's share of the chunks of integrate_queue (see IntegrateThread in simulation.cc).
-  template <bool kReduceKick, bool kKickDrift>
-  void IntegrateThread(int t);
+  // Particles [part[c], part[c + 1]): kSecondKick, the second half kick of the step whose
+  // forces acc holds; kKickDrift, the next step's first half kick and drift. Returns the
+  // largest squared displacement since the last rebuild (0 without kKickDrift).
+  template <bool kSecondKick, bool kKickDrift>
+  double KickChunk(int c);
   double MaxDisplacement2() const;
   void SyncStore();
-  // `then(t)` runs on each thread at the end of the force region (after an omp barrier of
-  // its own if it needs every thread's forces).
-  void ComputeAllForces(absl::FunctionRef<void(int)> then);
+  // What a force pass does with each chunk once its forces are final: add its ghost rows
+  // (kReduce), then also the second half kick (kKick), or that and the next step's first
+  // half kick and drift (kKickDrift, which sets thread_max_disp2).
+  enum class AfterForces { kReduce, kKick, kKickDrift };
+  void ComputeAllForces(AfterForces after);
   void FillHot();
   void ReduceGhosts(int c);
   template <int kModel>
-  void ComputeForces(absl::FunctionRef<void(int)> then);
+  void ComputeForces(AfterForces after);
   void ComputeWallSkin();
   absl::Status ValidateParticles(std::span<const ParticleInit> particles, const std::string& path,
                                  int64_t index_base) const;

@@ -80,7 +80,7 @@ struct SimulationStats {
   int64_t wall_contacts = 0;     // particle-wall contacts at the last step
   int64_t lost_particles = 0;    // removed for leaving the domain box
   std::size_t memory_bytes = 0;  // heap held by particle arrays, lists and buffers
-  // Chunk c of the force loop and the integration is particles [chunk_ranges[c],
+  // Chunk c of the force loop and the kicks is particles [chunk_ranges[c],
   // chunk_ranges[c + 1]) (indices of particles()), balanced at each rebuild by a cost model
   // that counts touching contacts. One chunk on one thread; the threads share the chunks out
   // as they go, and the results depend on the chunks only.
@@ -93,6 +93,11 @@ struct SimulationStats {
   double seconds_neighbor = 0.0;
   double seconds_force = 0.0;
   double seconds_integrate = 0.0;
+  // Thread-seconds spent in force passes waiting for other threads (for the forces a chunk's
+  // kick needs, and at the end of the pass): with T threads, seconds_waiting / (T x the
+  // passes' wall time) is the share of the cores lost to imbalance and to cores that ran
+  // slow. Depends on timing; never changes a result.
+  double seconds_waiting = 0.0;
 };
 
 class Simulation {
