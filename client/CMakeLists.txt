@@ -1,6 +1,6 @@
 # blendsim: the client executable. exit_codes and the server commands are ours; `run` comes
 # from run_command.{h,cc} and `qbd` from blendsim_qbd_cli when they exist.
-set(_client_sources main.cc exit_codes.cc service_commands.cc)
+set(_client_sources main.cc exit_codes.cc progress.cc service_commands.cc)
 set(_client_deps blendsim_service_proto blendsim_rpc blendsim_spec CLI11::CLI11 absl::strings
                  absl::str_format absl::time)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/run_command.cc AND TARGET blendsim_runner)

@@ -1,11 +1,9 @@
 #include "client/run_command.h"
 
-#include <unistd.h>
-
-#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -13,6 +11,7 @@
 #include "blendsim/runner/runner.h"
 #include "blendsim/spec/spec_io.h"
 #include "client/exit_codes.h"
+#include "client/progress.h"
 
 namespace blendsim::client {
 namespace {
@@ -27,7 +26,7 @@ std::string Fixed(double v, int digits) {
 // Prints the run to the terminal: progress on stderr, the series table on stdout.
 class ConsoleObserver : public runner::RunObserver {
  public:
-  explicit ConsoleObserver(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+  explicit ConsoleObserver(bool quiet) : quiet_(quiet) {}
 
   void OnReport(const v1::RunReport& report) override {
     if (report.components_size() > 0) {
@@ -48,23 +47,11 @@ class ConsoleObserver : public runner::RunObserver {
   }
 
   void OnProgress(const v1::Progress& p) override {
-    if (quiet_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (!tty_ && now - last_line_ < std::chrono::seconds(5) && p.percent() < 100) return;
-    last_line_ = now;
-    constexpr int kWidth = 30;
-    const int filled = static_cast<int>(p.percent() / 100 * kWidth);
-    std::string bar(filled, '#');
-    bar.resize(kWidth, '.');
-    std::fprintf(stderr, "%s[%s] %5.1f%% %-10s t=%.3f/%.3f s  %.3g particle-steps/s  ETA %.0f s%s",
-                 tty_ ? "\r" : "", bar.c_str(), p.percent(), p.phase().c_str(),
-                 p.simulated_time_s(), p.duration_s(), p.particle_steps_per_s(), p.eta_s(),
-                 tty_ ? "   " : "\n");
-    std::fflush(stderr);
+    if (!quiet_) progress_.Show(p);
   }
 
   void OnSeriesPoint(const v1::SeriesPoint& point) override {
-    if (tty_ && !quiet_) std::fprintf(stderr, "\n");
+    progress_.EndLine();
     if (!header_printed_) {
       std::printf("%5s %9s %12s %8s %8s %10s\n", "T_i", "time_s", "content_%", "CU_%", "Lacey",
                   "grid_RSD_%");
@@ -80,9 +67,8 @@ class ConsoleObserver : public runner::RunObserver {
 
  private:
   bool quiet_;
-  bool tty_;
   bool header_printed_ = false;
-  std::chrono::steady_clock::time_point last_line_{};
+  ProgressLine progress_;
 };
 
 struct RunArgs {
@@ -117,10 +103,11 @@ int Run(const RunArgs& args) {
   std::signal(SIGTERM, OnSignal);
   auto result = runner::RunJob(*spec, options, observer);
   if (!result.ok()) {
-    if (result.status().code() == absl::StatusCode::kCancelled) {
+    const std::filesystem::path checkpoint = std::filesystem::path(args.out) / "checkpoint.bin";
+    if (result.status().code() == absl::StatusCode::kCancelled &&
+        std::filesystem::exists(checkpoint)) {
       std::fprintf(stderr, "\nstopped; resume with: blendsim run %s --out %s --resume %s\n",
-                   args.spec.c_str(), args.out.c_str(),
-                   (std::filesystem::path(args.out) / "checkpoint.bin").c_str());
+                   args.spec.c_str(), args.out.c_str(), checkpoint.c_str());
     }
     return ReportError(result.status());
   }

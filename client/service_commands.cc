@@ -27,6 +27,7 @@
 #include "blendsim/spec/spec_io.h"
 #include "blendsim/v1/service.grpc.pb.h"
 #include "client/exit_codes.h"
+#include "client/progress.h"
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "google/protobuf/util/json_util.h"
@@ -155,14 +156,6 @@ std::string FormatTime(int64_t unix_ms) {
   if (unix_ms <= 0) return "-";
   return absl::FormatTime("%Y-%m-%d %H:%M:%S", absl::FromUnixMillis(unix_ms),
                           absl::LocalTimeZone());
-}
-
-std::string FormatDuration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "-";
-  const int64_t s = static_cast<int64_t>(seconds + 0.5);
-  if (s >= 3600) return absl::StrFormat("%dh%02dm", s / 3600, (s % 3600) / 60);
-  if (s >= 60) return absl::StrFormat("%dm%02ds", s / 60, s % 60);
-  return absl::StrFormat("%ds", s);
 }
 
 std::string ToJson(const google::protobuf::Message& message) {
@@ -300,9 +293,8 @@ int Status(const Args& args) {
       job.cancel_requested() && job.state() == v1::JOB_STATE_RUNNING ? " (cancel requested)" : "");
   std::printf("attempt     %d of at most %d (%d failed)%s%s\n", job.attempt(), job.max_attempts(),
               job.failures(), job.worker().empty() ? "" : ", worker ", job.worker().c_str());
-  std::printf("progress    %.1f%% %s, t = %.3f / %.3f s, ETA %s, %.3g particle-steps/s\n",
-              p.percent(), p.phase().c_str(), p.simulated_time_s(), p.duration_s(),
-              FormatDuration(p.eta_s()).c_str(), p.particle_steps_per_s());
+  std::printf("progress    %.1f%% %s, %s\n", p.percent(), p.phase().c_str(),
+              DescribeProgress(p).c_str());
   std::printf("created     %s\n", FormatTime(job.create_time_unix_ms()).c_str());
   std::printf("started     %s\n", FormatTime(job.start_time_unix_ms()).c_str());
   std::printf("finished    %s\n", FormatTime(job.finish_time_unix_ms()).c_str());
@@ -313,40 +305,6 @@ int Status(const Args& args) {
   }
   return kExitOk;
 }
-
-class ProgressLine {
- public:
-  ProgressLine() : tty_(isatty(STDERR_FILENO) != 0) {}
-  ~ProgressLine() { EndLine(); }
-  void Show(const v1::Progress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (!tty_ && now - last_ < std::chrono::seconds(5) && p.percent() < 100) return;
-    last_ = now;
-    constexpr int kWidth = 30;
-    const int filled = std::clamp(static_cast<int>(p.percent() / 100 * kWidth), 0, kWidth);
-    std::string bar(static_cast<size_t>(filled), '#');
-    bar.resize(kWidth, '.');
-    std::fprintf(stderr, "%s[%s] %5.1f%% %-10s t=%.3f/%.3f s  ETA %s  %.3g particle-steps/s%s",
-                 tty_ ? "\r" : "", bar.c_str(), p.percent(), p.phase().c_str(),
-                 p.simulated_time_s(), p.duration_s(), FormatDuration(p.eta_s()).c_str(),
-                 p.particle_steps_per_s(), tty_ ? "  " : "\n");
-    std::fflush(stderr);
-    open_ = tty_;
-  }
-  void Line(const std::string& text) {
-    EndLine();
-    std::fprintf(stderr, "%s\n", text.c_str());
-  }
-
- private:
-  void EndLine() {
-    if (open_) std::fprintf(stderr, "\n");
-    open_ = false;
-  }
-  bool tty_;
-  bool open_ = false;
-  std::chrono::steady_clock::time_point last_{};
-};
 
 int Watch(Client& client, const std::string& job_id, int64_t after_sequence) {
   ProgressLine line;

@@ -150,11 +150,14 @@ struct Placement {
   }
 };
 
-// Random sequential placement; false when a particle found no room.
+enum class RandomPlacement { kDone, kFull, kStopped };
+
+// Random sequential placement: kFull when a particle found no room, kStopped when
+// options.progress asked to stop.
 template <typename SlabFn>
-bool PlaceRandom(const MeshQuery& vessel, const Charge& c, double api_share,
-                 const FillOptions& options, double slab, int n_slabs, SlabFn& info, Rng& rng,
-                 Placement& out) {
+RandomPlacement PlaceRandom(const MeshQuery& vessel, const Charge& c, double api_share,
+                            const FillOptions& options, double slab, int n_slabs, SlabFn& info,
+                            Rng& rng, Placement& out) {
   const bool sided = c.sided;
   // The grids' split: the 95th percentile of the radii (by count).
   std::vector<double> sorted(c.radii.begin(), c.radii.end());
@@ -164,7 +167,12 @@ bool PlaceRandom(const MeshQuery& vessel, const Charge& c, double api_share,
   const double r_max = *std::max_element(p95, sorted.end());
   Placer placer(vessel, r_split, r_max, options.gap_fraction);
   int level[2] = {0, 0}, failures[2] = {0, 0};
+  const std::size_t total = c.order.size(), report_every = std::max<std::size_t>(1, total / 200);
   for (int i : c.order) {
+    if (options.progress && out.placed % report_every == 0 && out.placed > 0 &&
+        !options.progress(out.placed, total)) {
+      return RandomPlacement::kStopped;
+    }
     const double r = c.radii[static_cast<size_t>(i)];
     const int lane = sided && c.is_api[static_cast<size_t>(i)] ? 1 : 0;
     bool done = false;
@@ -195,9 +203,10 @@ bool PlaceRandom(const MeshQuery& vessel, const Charge& c, double api_share,
         }
       }
     }
-    if (!done) return false;
+    if (!done) return RandomPlacement::kFull;
   }
-  return true;
+  if (options.progress && !options.progress(out.placed, total)) return RandomPlacement::kStopped;
+  return RandomPlacement::kDone;
 }
 
 // Lattice placement: the sites of a face-centred cubic lattice whose nearest-neighbour distance
@@ -350,7 +359,13 @@ absl::StatusOr<FillResult> FillVessel(const MeshQuery& vessel, std::span<const d
   const Charge charge{radii_m, is_api, std::move(order),
                       options.pattern == LoadingPattern::kApiSide};
   Placement placement(n, box.min.z());
-  if (!PlaceRandom(vessel, charge, api_share, options, slab, n_slabs, info, rng, placement)) {
+  const RandomPlacement random =
+      PlaceRandom(vessel, charge, api_share, options, slab, n_slabs, info, rng, placement);
+  if (random == RandomPlacement::kStopped) {
+    return absl::CancelledError(absl::StrFormat(
+        "the filling was stopped after %d of %d particles were placed", placement.placed, n));
+  }
+  if (random == RandomPlacement::kFull) {
     const size_t random_placed = placement.placed;
     placement = Placement(n, box.min.z());
     if (!PlaceLattice(vessel, charge, r_max, options, rng, placement)) {

@@ -1,6 +1,8 @@
 #include "blendsim/blend/filling.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "blendsim/blend/vessel.h"
 #include "filling_checks.h"
@@ -95,6 +97,35 @@ TEST(Filling, TooManyParticlesIsResourceExhausted) {
   absl::Status s = FillVessel(q, p.radii, p.is_api, FillOptions{}).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
   EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr("lower the fill level"));
+}
+
+TEST(Filling, ReportsProgressAndStopsWhenAsked) {
+  const Vessel v = *MakePreset("lab-v-3l");
+  const MeshQuery q(v.mesh);
+  const Particles p = Mixture();
+  FillOptions options;
+  std::vector<std::size_t> placed;
+  options.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, p.radii.size());
+    placed.push_back(done);
+    return true;
+  };
+  absl::StatusOr<FillResult> f = FillVessel(q, p.radii, p.is_api, options);
+  ASSERT_TRUE(f.ok()) << f.status();
+  // Every 0.5 % (6 particles) and once at the end, rising.
+  ASSERT_EQ(placed.size(), 200u);
+  EXPECT_EQ(placed.front(), 6u);
+  EXPECT_EQ(placed.back(), p.radii.size());
+  EXPECT_TRUE(std::is_sorted(placed.begin(), placed.end()));
+  // The same placements as without a callback.
+  absl::StatusOr<FillResult> plain = FillVessel(q, p.radii, p.is_api, FillOptions{});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->positions_m, f->positions_m);
+
+  options.progress = [](std::size_t done, std::size_t) { return done < 600; };
+  absl::Status stopped = FillVessel(q, p.radii, p.is_api, options).status();
+  EXPECT_EQ(stopped.code(), absl::StatusCode::kCancelled);
+  EXPECT_THAT(std::string(stopped.message()), ::testing::HasSubstr("after 600 of 1200"));
 }
 
 }  // namespace

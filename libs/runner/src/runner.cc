@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
@@ -148,6 +149,8 @@ class JobRun {
   absl::Status OpenResults();
   absl::Status Finish();
   void EmitProgress(bool force);
+  // Phase "filling": no simulation yet; percent and ETA are those of the placement.
+  void EmitFillingProgress(std::size_t placed, std::size_t total);
   double PlannedDuration() const;
 
   const v1::JobSpec& spec_;
@@ -207,6 +210,22 @@ void JobRun::EmitProgress(bool force) {
   observer_.OnProgress(p);
 }
 
+void JobRun::EmitFillingProgress(std::size_t placed, std::size_t total) {
+  const auto now = Clock::now();
+  if (placed < total && Seconds(now - last_progress_) < kProgressIntervalS) return;
+  last_progress_ = now;
+  v1::Progress p;
+  p.set_phase("filling");
+  p.set_particles(static_cast<int64_t>(total));
+  p.set_placed(static_cast<int64_t>(placed));
+  const double fraction = total > 0 ? static_cast<double>(placed) / static_cast<double>(total) : 1;
+  p.set_percent(100.0 * fraction);
+  const double wall = Seconds(now - started_);
+  p.set_eta_s(fraction > 0 ? wall * (1 - fraction) / fraction : 0);
+  p.set_duration_s(PlannedDuration());
+  observer_.OnProgress(p);
+}
+
 absl::Status JobRun::AdvanceTo(double target) {
   const double dt = sim_->time_step_s();
   while (sim_->time_s() < target - 0.5 * dt) {
@@ -258,8 +277,22 @@ absl::Status JobRun::SetUpBlending() {
   blend::FillOptions fill;
   fill.pattern = spec::ToLoadingPattern(b.filling().pattern());
   fill.seed = b.filling().seed();
+  // Stop requests are polled at the first report and then every kPollIntervalS, as while
+  // stepping (a worker's poll may wait on purpose in its fault tests).
+  std::optional<Clock::time_point> last_poll;
+  fill.progress = [&](std::size_t placed, std::size_t total) {
+    EmitFillingProgress(placed, total);
+    const auto now = Clock::now();
+    if (last_poll && Seconds(now - *last_poll) < kPollIntervalS) return true;
+    last_poll = now;
+    return !observer_.StopRequested();
+  };
   blend::MeshQuery query(vessel_.mesh);
   auto filled = blend::FillVessel(query, particles->radii_m, is_api, fill);
+  if (absl::IsCancelled(filled.status())) {
+    return absl::CancelledError(absl::StrCat("run stopped on request: ", filled.status().message(),
+                                             "; no checkpoint yet (a new run fills again)"));
+  }
   if (!filled.ok()) {
     return absl::Status(filled.status().code(),
                         absl::StrCat("blending.filling: ", filled.status().message()));

@@ -243,6 +243,57 @@ TEST(RunJob, StopAndResumeMatchesUninterruptedRun) {
   EXPECT_EQ(rows->size(), reference->series.size());
 }
 
+// Records the progress events; with stop_while_filling, asks to stop at the first poll while
+// the vessel is being filled.
+class ProgressRecorder : public RunObserver {
+ public:
+  explicit ProgressRecorder(bool stop_while_filling) : stop_(stop_while_filling) {}
+  void OnProgress(const v1::Progress& p) override { progress_.push_back(p); }
+  bool StopRequested() override {
+    return stop_ && !progress_.empty() && progress_.back().phase() == "filling";
+  }
+  std::vector<v1::Progress> progress_;
+
+ private:
+  bool stop_;
+};
+
+TEST(RunJob, FillingReportsProgressAndCanBeStopped) {
+  const v1::JobSpec spec = Parse(DrumJob(0.5));
+  ProgressRecorder recorder(false);
+  auto done = RunJob(spec, Options(TempDir("fill_progress")), recorder);
+  ASSERT_TRUE(done.ok()) << done.status();
+  // The placement's report first, complete before the simulation's reports start.
+  ASSERT_GE(recorder.progress_.size(), 2u);
+  std::size_t filling = 0;
+  while (filling < recorder.progress_.size() && recorder.progress_[filling].phase() == "filling") {
+    ++filling;
+  }
+  ASSERT_GE(filling, 1u);
+  const v1::Progress& placed = recorder.progress_[filling - 1];
+  EXPECT_EQ(placed.placed(), placed.particles());
+  EXPECT_EQ(placed.particles(), done->report.particles());
+  EXPECT_DOUBLE_EQ(placed.percent(), 100.0);
+  for (std::size_t i = filling; i < recorder.progress_.size(); ++i) {
+    EXPECT_NE(recorder.progress_[i].phase(), "filling") << i;
+  }
+
+  ProgressRecorder stopper(true);
+  const auto dir = TempDir("fill_stop");
+  auto stopped = RunJob(spec, Options(dir), stopper);
+  ASSERT_EQ(stopped.status().code(), absl::StatusCode::kCancelled) << stopped.status();
+  EXPECT_NE(stopped.status().message().find("the filling was stopped after"), std::string::npos)
+      << stopped.status();
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.bin"));
+  ASSERT_EQ(stopper.progress_.size(), 1u);  // stopped at its first poll
+  const v1::Progress& first = stopper.progress_.front();
+  EXPECT_EQ(first.phase(), "filling");
+  EXPECT_EQ(first.particles(), done->report.particles());
+  EXPECT_GT(first.placed(), 0);
+  EXPECT_LT(first.placed(), first.particles());
+  EXPECT_NEAR(first.percent(), 100.0 * first.placed() / first.particles(), 1e-9);
+}
+
 TEST(RunJob, CheckpointOfAnotherSpecIsRefused) {
   const auto dir = TempDir("other");
   StopAfterPolls stopper(5);

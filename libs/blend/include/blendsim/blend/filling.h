@@ -7,7 +7,9 @@
 #ifndef BLENDSIM_BLEND_FILLING_H_
 #define BLENDSIM_BLEND_FILLING_H_
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -32,6 +34,10 @@ struct FillOptions {
   // the smaller radius, >= 0: placed particles never touch.
   double gap_fraction = 0.02;
   int attempts_per_slab = 60;  // random tries per particle per slab, >= 1
+  // Optional: called with (particles placed, particles to place) every 0.5 % of the random
+  // placement (the part that takes time: a minute or two for the study's pilot charges) and
+  // once at its end; returning false stops the filling, and FillVessel returns Cancelled.
+  std::function<bool(std::size_t placed, std::size_t total)> progress;
 };
 
 struct FillResult {
@@ -44,8 +50,8 @@ struct FillResult {
 // Places radii_m.size() particles inside `vessel` (a MeshQuery over the vessel mesh, frame as
 // in vessel.h: gravity along -z). is_api[i] != 0 marks API particles. Preconditions: equal
 // sizes, radii > 0. Returns ResourceExhausted when the particles do not fit (the message gives
-// how many were placed and suggests a lower fill level or larger scale factor).
-// Deterministic for a given seed.
+// how many were placed and suggests a lower fill level or larger scale factor), Cancelled when
+// options.progress asked to stop. Deterministic for a given seed.
 absl::StatusOr<FillResult> FillVessel(const MeshQuery& vessel, std::span<const double> radii_m,
                                       std::span<const uint8_t> is_api, const FillOptions& options);
 
