@@ -253,6 +253,21 @@ void Simulation::Impl::CheckContactResolution() {
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig config) {
+  return Create(std::move(config), /*place=*/true);
+}
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(SimulationConfig config,
+                                                                std::istream& checkpoint) {
+  BLENDSIM_ASSIGN_OR_RETURN(auto sim, Create(std::move(config), /*place=*/false));
+  BLENDSIM_RETURN_IF_ERROR(sim->ReadCheckpoint(checkpoint));
+  sim->impl_->CheckContactResolution();
+  return sim;
+}
+
+// place = false (Restore): config.particles are validated and size the time step, the skin and
+// the contact range, but are not added.
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig config,
+                                                               bool place) {
   auto impl = std::make_unique<Impl>();
   BLENDSIM_ASSIGN_OR_RETURN(impl->materials, MaterialTable::Create(config.materials));
   Impl& s = *impl;
@@ -392,9 +407,11 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
     s.dt = o.rayleigh_fraction * tr;
   }
   s.skin = o.skin_m.value_or(0.5 * rmin);
-  s.AppendParticles(config.particles);
-  s.UpdateRange();
-  s.CheckContactResolution();
+  if (place) {
+    s.AppendParticles(config.particles);
+    s.UpdateRange();
+    s.CheckContactResolution();
+  }
   s.UpdateWallPoses();
   // Forces at t = 0, so that the first half kick of velocity Verlet uses them.
   s.Rebuild(nullptr);

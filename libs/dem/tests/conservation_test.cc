@@ -218,6 +218,41 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRunBitForBit) {
   EXPECT_EQ(straight->particle_steps(), resumed->particle_steps());
 }
 
+// Restore: the particles of the config size the automatic time step and the skin but are not
+// placed (a blending job's filling is skipped on resume); the checkpoint's particles continue
+// bit for bit.
+TEST(Checkpoint, RestoreSizesTheRunFromTheParticlesWithoutPlacingThem) {
+  auto config = [] {
+    SimulationConfig c = DrumConfig(2);
+    c.options.time_step_s.reset();  // automatic: from the smallest particle
+    return c;
+  };
+  auto straight = MustCreate(config());
+  straight->Step(900);
+  auto first = MustCreate(config());
+  first->Step(400);
+  std::stringstream buffer;
+  ASSERT_TRUE(first->WriteCheckpoint(buffer).ok());
+  const std::string saved = buffer.str();
+  // The same radii and materials, all at one point (Create would refuse nothing here, but
+  // would build lists of every pair).
+  SimulationConfig sizing = config();
+  for (auto& p : sizing.particles) p.position_m = {};
+  std::istringstream in(saved);
+  auto resumed = Simulation::Restore(sizing, in);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ((*resumed)->time_step_s(), straight->time_step_s());
+  EXPECT_EQ((*resumed)->step_count(), 400);
+  EXPECT_TRUE((*resumed)->warnings() == first->warnings());
+  (*resumed)->Step(500);
+  EXPECT_TRUE(SameState(*straight, **resumed));
+  // A smaller particle sizes a shorter time step, which the checkpoint does not fit.
+  sizing.particles[0].radius_m *= 0.5;
+  std::istringstream again(saved);
+  EXPECT_EQ(Simulation::Restore(sizing, again).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+}
+
 // The cost model that draws the chunk ranges counts touching contacts as of the last rebuild;
 // by the time a checkpoint is written they have changed, so the ranges travel with it. Here
 // the first half of the bed is a loose lattice (no contacts), the second a pressed one: the

@@ -129,9 +129,14 @@ class JobRun {
   absl::StatusOr<RunResult> Run();
 
  private:
-  absl::Status SetUpSimulation();
-  absl::Status SetUpBlending();
-  absl::Status Resume(const std::filesystem::path& file);
+  // With `engine` (a resumed run: the engine's checkpoint), the simulation is restored from it
+  // instead of being started; a blending job then skips the filling.
+  absl::Status SetUpSimulation(std::istream* engine);
+  absl::Status SetUpBlending(std::istream* engine);
+  absl::Status CreateSimulation(dem::SimulationConfig config, std::istream* engine);
+  // The runner's checkpoint, checked against this spec.
+  absl::StatusOr<v1::RunnerCheckpoint> ReadRunnerCheckpoint(const std::filesystem::path& file);
+  void RestoreState(v1::RunnerCheckpoint saved);
   // Advances to simulated time `target` in chunks, polling for stop and writing checkpoints.
   absl::Status AdvanceTo(double target);
   absl::Status Settle();
@@ -161,6 +166,7 @@ class JobRun {
   Clock::time_point last_poll_{};
   Clock::time_point last_checkpoint_{Clock::now()};
   int64_t particle_steps_at_start_ = 0;
+  double time_at_start_ = 0.0;  // simulated time when this attempt started stepping (resumed)
   int64_t chunk_steps_ = 50;
 
   std::unique_ptr<dem::Simulation> sim_;
@@ -204,7 +210,8 @@ void JobRun::EmitProgress(bool force) {
   const double wall = Seconds(now - started_);
   const double steps = static_cast<double>(sim_->particle_steps() - particle_steps_at_start_);
   p.set_particle_steps_per_s(wall > 0 ? steps / wall : 0);
-  const double rate = wall > 0 ? (sim_->time_s() - 0) / wall : 0;
+  // This attempt's own rate: a resumed run did not simulate the time before its checkpoint.
+  const double rate = wall > 0 ? (sim_->time_s() - time_at_start_) / wall : 0;
   p.set_eta_s(rate > 0 ? std::max(0.0, (total - sim_->time_s()) / rate) : 0);
   p.set_particles(static_cast<int64_t>(sim_->particles().size()));
   observer_.OnProgress(p);
@@ -256,15 +263,24 @@ absl::Status JobRun::AdvanceTo(double target) {
   return absl::OkStatus();
 }
 
-absl::Status JobRun::SetUpSimulation() {
+absl::Status JobRun::CreateSimulation(dem::SimulationConfig config, std::istream* engine) {
+  if (engine) {
+    BLENDSIM_ASSIGN_OR_RETURN(sim_, dem::Simulation::Restore(std::move(config), *engine));
+  } else {
+    BLENDSIM_ASSIGN_OR_RETURN(sim_, dem::Simulation::Create(std::move(config)));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status JobRun::SetUpSimulation(std::istream* engine) {
   BLENDSIM_ASSIGN_OR_RETURN(auto config, spec::ToSimulationConfig(spec_, options_.threads));
   for (const auto& m : config.materials.materials) material_names_.push_back(m.name);
-  BLENDSIM_ASSIGN_OR_RETURN(sim_, dem::Simulation::Create(std::move(config)));
+  BLENDSIM_RETURN_IF_ERROR(CreateSimulation(std::move(config), engine));
   state_.set_phase(v1::RunnerCheckpoint::SIMULATING);
   return absl::OkStatus();
 }
 
-absl::Status JobRun::SetUpBlending() {
+absl::Status JobRun::SetUpBlending(std::istream* engine) {
   const auto& b = spec_.blending();
   BLENDSIM_ASSIGN_OR_RETURN(BlendPlan plan, PlanBlend(spec_));
   vessel_ = std::move(plan.vessel);
@@ -288,7 +304,14 @@ absl::Status JobRun::SetUpBlending() {
     return !observer_.StopRequested();
   };
   blend::MeshQuery query(vessel_.mesh);
-  auto filled = blend::FillVessel(query, particles->radii_m, is_api, fill);
+  absl::StatusOr<blend::FillResult> filled;
+  if (engine) {
+    // Restored: the particles only size the time step and skin (Simulation::Restore); any
+    // point inside the domain box will do.
+    filled.emplace().positions_m.assign(particles->radii_m.size(), vessel_.axis_point_m);
+  } else {
+    filled = blend::FillVessel(query, particles->radii_m, is_api, fill);
+  }
   if (absl::IsCancelled(filled.status())) {
     return absl::CancelledError(absl::StrCat("run stopped on request: ", filled.status().message(),
                                              "; no checkpoint yet (a new run fills again)"));
@@ -330,7 +353,7 @@ absl::Status JobRun::SetUpBlending() {
   const dem::Vec3 c = spec::ToDemVec(vessel_.axis_point_m);
   config.options.domain_min_m = dem::Vec3{c.x - reach, c.y - reach, c.z - reach};
   config.options.domain_max_m = dem::Vec3{c.x + reach, c.y + reach, c.z + reach};
-  BLENDSIM_ASSIGN_OR_RETURN(sim_, dem::Simulation::Create(std::move(config)));
+  BLENDSIM_RETURN_IF_ERROR(CreateSimulation(std::move(config), engine));
 
   AddComponentReports(*particles, state_.mutable_report());
   state_.mutable_report()->set_vessel_volume_m3(vessel_.volume_m3);
@@ -590,7 +613,8 @@ absl::Status JobRun::WriteCheckpoint() {
   return absl::OkStatus();
 }
 
-absl::Status JobRun::Resume(const std::filesystem::path& file) {
+absl::StatusOr<v1::RunnerCheckpoint> JobRun::ReadRunnerCheckpoint(
+    const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   v1::RunnerCheckpoint saved;
   if (!in || !saved.ParseFromIstream(&in)) {
@@ -603,14 +627,15 @@ absl::Status JobRun::Resume(const std::filesystem::path& file) {
   if (saved.spec_fingerprint() != Fingerprint(spec_)) {
     return absl::FailedPreconditionError("checkpoint belongs to a different job spec");
   }
-  std::istringstream engine(saved.engine());
-  BLENDSIM_RETURN_IF_ERROR(sim_->ReadCheckpoint(engine));
+  return saved;
+}
+
+void JobRun::RestoreState(v1::RunnerCheckpoint saved) {
   saved.clear_engine();
   state_ = std::move(saved);
   v1::Sampling sampling;
   *sampling.mutable_bins() = state_.bins();
   bins_ = spec::ToSamplingBins(sampling);
-  return absl::OkStatus();
 }
 
 absl::Status JobRun::Finish() {
@@ -666,9 +691,16 @@ absl::StatusOr<RunResult> JobRun::Run() {
     return absl::InvalidArgumentError(absl::StrCat("cannot create output directory ",
                                                    options_.out_dir.string(), ": ", ec.message()));
   }
-  BLENDSIM_RETURN_IF_ERROR(spec_.has_simulation() ? SetUpSimulation() : SetUpBlending());
+  std::optional<v1::RunnerCheckpoint> saved;
+  std::optional<std::istringstream> engine;
   if (options_.resume_checkpoint) {
-    BLENDSIM_RETURN_IF_ERROR(Resume(*options_.resume_checkpoint));
+    BLENDSIM_ASSIGN_OR_RETURN(saved, ReadRunnerCheckpoint(*options_.resume_checkpoint));
+    engine.emplace(saved->engine());
+  }
+  std::istream* from = engine ? &*engine : nullptr;
+  BLENDSIM_RETURN_IF_ERROR(spec_.has_simulation() ? SetUpSimulation(from) : SetUpBlending(from));
+  if (saved) {
+    RestoreState(std::move(*saved));
   } else if (spec_.has_simulation()) {
     std::filesystem::remove(options_.out_dir / "walls.csv", ec);
   }
@@ -678,6 +710,7 @@ absl::StatusOr<RunResult> JobRun::Run() {
   for (const auto& w : sim_->warnings()) AddWarning(w);
   observer_.OnReport(*report);
   particle_steps_at_start_ = sim_->particle_steps();
+  time_at_start_ = sim_->time_s();
   EmitProgress(true);
 
   if (state_.phase() == v1::RunnerCheckpoint::SETTLING) {

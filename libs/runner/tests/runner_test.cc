@@ -104,6 +104,8 @@ class StopAfterPolls : public RunObserver {
     last_series_points_ = series_points;
   }
   void OnSeriesPoint(const v1::SeriesPoint& p) override { points_.push_back(p); }
+  void OnProgress(const v1::Progress& p) override { filled_ |= p.phase() == "filling"; }
+  bool filled_ = false;  // reported progress of a filling
   int checkpoints_ = 0;
   int last_series_points_ = -1;
   std::vector<v1::SeriesPoint> points_;
@@ -231,6 +233,9 @@ TEST(RunJob, StopAndResumeMatchesUninterruptedRun) {
   StopAfterPolls never(-1);
   auto resumed = RunJob(spec, Options(dir, dir / "checkpoint.bin"), never);
   ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_TRUE(stopper.filled_);
+  EXPECT_FALSE(never.filled_);  // the resumed run restores the engine without filling again
+  EXPECT_EQ(resumed->report.particles(), reference->report.particles());
   ASSERT_EQ(resumed->series.size(), reference->series.size());
   // The resumed attempt reports only the points after the checkpoint.
   EXPECT_EQ(stopper.points_.size() + never.points_.size(), reference->series.size());

@@ -158,10 +158,18 @@ class Simulation {
   absl::Status ReadCheckpoint(std::istream& in);
   absl::Status WriteCheckpointFile(const std::string& path) const;
   absl::Status ReadCheckpointFile(const std::string& path);
+  // Create + ReadCheckpoint without placing config.particles first: they are validated and
+  // size the automatic time step and the skin as in Create (so the checkpoint's fingerprint
+  // matches), then the checkpoint's particles are the run's. For runs whose initial placement
+  // costs more than a restore should (a blending job's filling: 1.5-2 minutes for the pilot
+  // V-blender's charge).
+  static absl::StatusOr<std::unique_ptr<Simulation>> Restore(SimulationConfig config,
+                                                             std::istream& checkpoint);
 
   class Impl;
 
  private:
+  static absl::StatusOr<std::unique_ptr<Simulation>> Create(SimulationConfig config, bool place);
   explicit Simulation(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
