@@ -18,6 +18,9 @@
 #   --quick: drum_mono_2k, short settle and measurement (the ctest `bench` entry)
 #   --repeat N: measure every (case, threads) N times, interleaved, and report the best run of
 #     each code and of the ceiling (default 3: shared virtual machines have noisy neighbours)
+#   --pair: after each 2-thread run, also run two 1-thread blendsim runs of the case at once
+#     (pinned to CPUs 0 and 1): the 1->2 ceiling of this very workload when nothing is shared
+#     but the machine (caches, memory, power), printed next to the arithmetic loop's
 # Needs /usr/bin/python3 with numpy, liggghts, mpirun, /usr/bin/time; build dem_case first:
 #   cmake --build build-dem --target dem_case
 set -euo pipefail
@@ -29,11 +32,13 @@ NMEAS=2000
 NWARM=500
 SETTLE_S=0.15
 REPEAT=3
+PAIR=0
 CASES=()
 while (($#)); do
   case $1 in
     --quick) CASES=(drum_mono_2k); NMEAS=400; NWARM=100; SETTLE_S=0.04; REPEAT=1 ;;
     --repeat) REPEAT=$2; shift ;;
+    --pair) PAIR=1 ;;
     --build) BUILD=$2; shift ;;
     --work) WORK=$2; shift ;;
     --steps) NMEAS=$2; shift ;;
@@ -100,14 +105,27 @@ for c in "${CASES[@]}"; do
     rss=$(cat logs/$tag.time.* | sed -n 's/.*Maximum resident set size (kbytes): //p' | paste -sd+ | bc)
     sleep 2
     echo "== $c: blendsim $np thread(s), $NWARM + $NMEAS steps" >&2
-    b=$($DEM_CASE --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" --skin "$skin" \
-      --origin $ox $oy $oz --axis $ax $ay $az --period "$period" \
-      --phase-time "$($PY -c "print($nprep*$dt)")" --threads $np --warm "$NWARM" --steps "$NMEAS" \
-      2>logs/${tag}_blendsim.err)
+    run_case() {  # THREADS [taskset prefix...]
+      local threads=$1; shift
+      "$@" $DEM_CASE --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" \
+        --skin "$skin" --origin $ox $oy $oz --axis $ax $ay $az --period "$period" \
+        --phase-time "$($PY -c "print($nprep*$dt)")" --threads "$threads" --warm "$NWARM" \
+        --steps "$NMEAS"
+    }
+    b=$(run_case $np 2>logs/${tag}_blendsim.err)
     echo "$b" >logs/${tag}_blendsim.out
     ce=$(ceiling)
     echo "$ce" >logs/${tag}_ceiling.txt
-    RESULTS+=("$c $np $lt $rss $ce $b")
+    pair=0
+    if ((PAIR && np == 2)); then
+      echo "== $c: two 1-thread blendsim runs at once" >&2
+      run_case 1 taskset -c 0 >logs/${tag}_pair0.out 2>/dev/null &
+      run_case 1 taskset -c 1 >logs/${tag}_pair1.out 2>/dev/null
+      wait
+      pair=$(cat logs/${tag}_pair0.out logs/${tag}_pair1.out | sed -n 's/.* psps=\([0-9.e+]*\).*/\1/p' |
+        $PY -c "import sys; v = [float(x) for x in sys.stdin.read().split()]; print(sum(v) if len(v) == 2 else 0)")
+    fi
+    RESULTS+=("$c $np $lt $rss $ce $pair $b")
   done; done
 done
 
@@ -122,12 +140,13 @@ seq = {}  # case -> [(threads, p-steps/s, ceiling)] in run order
 for line in sys.argv[2:]:
     f = line.split()
     case, np, lt, natoms, rss_kb, ceil = f[0], int(f[1]), float(f[2]), int(f[3]), float(f[4]), float(f[5])
-    kv = dict(x.split("=", 1) for x in f[7:] if "=" in x)
+    pair_sum = float(f[6])  # p-steps/s of two 1-thread runs at once (0: not measured)
+    kv = dict(x.split("=", 1) for x in f[8:] if "=" in x)
     r = dict(ceil=ceil, lig=natoms * nmeas / lt, lig_mem=rss_kb * 1024 / natoms,
              bs=float(kv["psps"]), bs_mem=float(kv["rss_mb"]) * 2**20 / float(kv["N"]),
              bs_heap=float(kv["mem_bytes_per_particle"]), N=natoms, runs=1,
              prof="force %s%% / neigh %s%% / integ %s%%" % (kv["pct_force"], kv["pct_neighbor"], kv["pct_integrate"]))
-    seq.setdefault(case, []).append((np, r["bs"], ceil))
+    seq.setdefault(case, []).append((np, r["bs"], ceil, pair_sum))
     best = rows.get((case, np))
     if best is None:
         rows[(case, np)] = r
@@ -143,17 +162,30 @@ for line in sys.argv[2:]:
 # Paired: the 1- and 2-thread runs of one repeat (about a minute apart) against the ceiling
 # measured right after the 2-thread run; robust to the host's slow and fast phases, which a
 # best-of-each mixes.
-paired = {}
+def median_range(values):
+    e = sorted(values)
+    med = e[len(e) // 2] if len(e) % 2 else 0.5 * (e[len(e) // 2 - 1] + e[len(e) // 2])
+    return "%.0f%% (%.0f-%.0f%%)" % (100 * med, 100 * e[0], 100 * e[-1])
+paired, pairs = {}, {}
 for case, runs in seq.items():
-    effs = [b2 / b1 / c2 for (n1, b1, _), (n2, b2, c2) in zip(runs, runs[1:]) if n1 == 1 and n2 == 2]
+    ones_twos = [(a, b) for a, b in zip(runs, runs[1:]) if a[0] == 1 and b[0] == 2]
+    effs = [b2 / b1 / c2 for (_, b1, _, _), (_, b2, c2, _) in ones_twos]
     if effs:
-        e = sorted(effs)
-        med = e[len(e) // 2] if len(e) % 2 else 0.5 * (e[len(e) // 2 - 1] + e[len(e) // 2])
-        paired[case] = "%.0f%% (%.0f-%.0f%%)" % (100 * med, 100 * e[0], 100 * e[-1])
+        paired[case] = median_range(effs)
+    # Two 1-thread runs at once against the 1-thread run of the repeat, and 2 threads against them.
+    pr = [(s / b1, b2 / s) for (_, b1, _, _), (_, b2, _, s) in ones_twos if s > 0]
+    if pr:
+        pairs[case] = "%s / %s" % (median_range([x / 2 for x, _ in pr]), median_range([y for _, y in pr]))
 print("\nceiling = 1->2 thread speed-up of an embarrassingly parallel loop, measured next to each run;")
 print("every figure is the best of %d interleaved runs; 'paired' = median (range) over the repeats of"
       % max(r["runs"] for r in rows.values()))
 print("(2-thread / 1-thread p-steps/s of one repeat) / (ceiling measured after that 2-thread run)")
+if pairs:
+    print("\n--pair: two 1-thread runs at once, per repeat: (their sum / 2) / (the 1-thread run), median")
+    print("(range), i.e. the workload's own 1->2 ceiling as a share of 2; then the 2-thread run / their sum:")
+    for case, text in sorted(pairs.items()):
+        print("  %s: %s" % (case, text))
+    print()
 print("| case | N | thr | LIGGGHTS p-steps/s | blendsim p-steps/s | ratio | blendsim 1->2 | ceiling | of ceiling | paired | LIGGGHTS RSS B/p | blendsim RSS B/p (heap) | blendsim time split |")
 print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
 for (case, np), r in sorted(rows.items()):
