@@ -585,9 +585,27 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
       }
       cost[i + 1] = cost[i] + c;
     }
+    // Each home's share of the cost, split so that the chunks at the home's ends are smaller:
+    // the weights fall geometrically from 1 in the middle to kEndChunkWeight at both ends.
+    // The last chunks a thread runs (its own last, or those it takes from the back of another
+    // home) are then small, so the threads finish closer together, and a home's first chunk,
+    // whose kick waits for the previous home's last chunks, is quick to kick. Equal chunks
+    // when options.num_chunks is set, so that the chunks do not depend on the thread count.
+    const int per_home = nc / threads;
+    const bool shaped = options.num_chunks == 0 && per_home > 2 && nc == per_home * threads;
+    std::vector<double> home_share(per_home + 1, 0.0);  // cumulative, of one home
+    for (int j = 0; j < per_home; ++j) {
+      const double half = 0.5 * (per_home - 1);
+      home_share[j + 1] =
+          home_share[j] + (shaped ? std::pow(kEndChunkWeight, std::abs(j - half) / half) : 1.0);
+    }
+    auto share_before = [&](int c) {  // of the whole cost, before chunk c
+      if (!shaped) return static_cast<double>(c) / nc;
+      return (c / per_home + home_share[c % per_home] / home_share[per_home]) / threads;
+    };
     std::size_t i = 0;
     for (int c = 1; c < nc; ++c) {
-      const double target = cost[n] * c / nc;
+      const double target = cost[n] * share_before(c);
       while (i < n && cost[i] < target) ++i;
       part[c] = static_cast<uint32_t>(i);
     }

@@ -82,6 +82,11 @@ class Simulation::Impl {
   int chunks = 1;
   static constexpr std::size_t kParticlesPerChunk = 512;
   static constexpr int kChunksPerThread = 16;
+  // Cost of a home's end chunks relative to its middle ones (Partition). With 0.1 the time
+  // the threads spent waiting for each other fell from 7.6 % to 3.8 % on drum_mono_10k (2
+  // threads, 18 chunks) and p-steps/s rose 1-6 % on drum_mono_10k, drum_poly_10k and
+  // drum_mono_50k (interleaved runs, medians of 5-8).
+  static constexpr double kEndChunkWeight = 0.1;
   uint64_t fingerprint = 0;
   std::vector<std::string> warnings;
 

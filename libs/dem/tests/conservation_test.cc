@@ -7,6 +7,7 @@
 //   determinism and checkpoint/restart: bitwise equality of particle arrays.
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <random>
 #include <sstream>
 
@@ -165,6 +166,39 @@ bool SameState(const Simulation& a, const Simulation& b) {
          same(p.vy(), q.vy()) && same(p.vz(), q.vz()) && same(p.wx(), q.wx()) &&
          same(p.wy(), q.wy()) && same(p.wz(), q.wz()) && same(p.fx(), q.fx()) &&
          std::memcmp(&a.wall_load(0), &b.wall_load(0), sizeof(WallLoad)) == 0;
+}
+
+// Automatic chunks are smaller at the ends of each thread's home (kEndChunkWeight); a fixed
+// chunk count gives equal chunks, so that they do not depend on the thread count.
+TEST(Determinism, AutomaticChunksAreSmallAtTheEndsOfEachHome) {
+  Material m = MakeMaterial(1e7 * 2.5, 0.25, 1500, 0.3, 0.4, 0.2);
+  auto config = [&](int chunks) {
+    SimulationConfig c = testing::OneMaterialConfig(m, 1e-5);
+    c.options.num_threads = 2;
+    c.options.num_chunks = chunks;
+    for (int i = 0; i < 20; ++i)  // a uniform lattice: every particle costs the same
+      for (int j = 0; j < 20; ++j)
+        for (int k = 0; k < 20; ++k)
+          c.particles.push_back(Sphere({i * 2.1e-3, j * 2.1e-3, k * 2.1e-3}, {}, 1e-3));
+    return c;
+  };
+  auto sizes = [](const Simulation& sim) {
+    const auto& r = sim.stats().chunk_ranges;
+    std::vector<double> v;
+    for (std::size_t c = 0; c + 1 < r.size(); ++c) v.push_back(r[c + 1] - r[c]);
+    return v;
+  };
+  const std::vector<double> automatic = sizes(*MustCreate(config(0)));
+  ASSERT_EQ(automatic.size(), 14u);  // 8000 / (512 x 2) = 7 per home
+  for (int home : {0, 7}) {
+    const double middle = automatic[home + 3];
+    EXPECT_LT(automatic[home], 0.2 * middle) << home;
+    EXPECT_LT(automatic[home + 6], 0.2 * middle) << home;
+    EXPECT_GT(automatic[home], 0.05 * middle) << home;
+  }
+  EXPECT_NEAR(std::accumulate(automatic.begin(), automatic.begin() + 7, 0.0), 4000, 40);
+  const std::vector<double> fixed = sizes(*MustCreate(config(14)));
+  for (double n : fixed) EXPECT_NEAR(n, 8000.0 / 14, 60);
 }
 
 TEST(Determinism, TwoRunsOnTwoThreadsAreBitwiseEqual) {
