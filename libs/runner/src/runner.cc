@@ -212,7 +212,7 @@ void JobRun::EmitProgress(bool force) {
   p.set_particle_steps_per_s(wall > 0 ? steps / wall : 0);
   // This attempt's own rate: a resumed run did not simulate the time before its checkpoint.
   const double rate = wall > 0 ? (sim_->time_s() - time_at_start_) / wall : 0;
-  p.set_eta_s(rate > 0 ? std::max(0.0, (total - sim_->time_s()) / rate) : 0);
+  p.set_eta_s(rate > 0 ? std::max(0.0, (total - sim_->time_s()) / rate) : -1);
   p.set_particles(static_cast<int64_t>(sim_->particles().size()));
   observer_.OnProgress(p);
 }
@@ -228,7 +228,7 @@ void JobRun::EmitFillingProgress(std::size_t placed, std::size_t total) {
   const double fraction = total > 0 ? static_cast<double>(placed) / static_cast<double>(total) : 1;
   p.set_percent(100.0 * fraction);
   const double wall = Seconds(now - started_);
-  p.set_eta_s(fraction > 0 ? wall * (1 - fraction) / fraction : 0);
+  p.set_eta_s(fraction > 0 ? wall * (1 - fraction) / fraction : -1);
   p.set_duration_s(PlannedDuration());
   observer_.OnProgress(p);
 }
