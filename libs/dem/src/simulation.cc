@@ -264,8 +264,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(SimulationConfig
   return sim;
 }
 
-// place = false (Restore): config.particles are validated and size the time step, the skin and
-// the contact range, but are not added.
+// place = false (Restore): config.particles are validated and size the time step and the skin,
+// but are not added (the contact range comes with the checkpoint).
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig config,
                                                                bool place) {
   auto impl = std::make_unique<Impl>();
@@ -919,11 +919,10 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    // Chunks this thread ran whose forces are not final yet (FinishReady).
+    // Chunks this thread ran and has not kicked yet (finish_ready).
     absl::InlinedVector<int, 2 * kChunksPerThread> pending;
-    double max_disp2 = 0.0, finish_s = 0.0;
+    double max_disp2 = 0.0, finish_s = 0.0, wait_s = 0.0;
     // Finishes the pending chunks whose dependencies are done; with `wait`, all of them.
-    double wait_s = 0.0;
     auto finish_ready = [&](bool wait) {
       uint32_t spins = 0;
       double wait_from = 0.0;
@@ -1646,7 +1645,7 @@ SimulationStats Simulation::stats() const {
   s.seconds_integrate = m.seconds_integrate;
   s.seconds_waiting = m.seconds_waiting;
   s.chunk_ranges = m.part;
-  s.chunks_moved = m.force_queue.moved() + m.integrate_queue.moved();
+  s.chunks_moved = m.force_queue.moved();  // integrate_queue hands out homes only
   return s;
 }
 

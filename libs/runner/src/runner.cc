@@ -134,6 +134,8 @@ class JobRun {
   absl::Status SetUpSimulation(std::istream* engine);
   absl::Status SetUpBlending(std::istream* engine);
   absl::Status CreateSimulation(dem::SimulationConfig config, std::istream* engine);
+  // The initial positions of the charge in vessel_, reporting progress and polling for stop.
+  absl::StatusOr<std::vector<blend::Vec3>> FillVessel(const blend::FormulationResult& particles);
   // The runner's checkpoint, checked against this spec.
   absl::StatusOr<v1::RunnerCheckpoint> ReadRunnerCheckpoint(const std::filesystem::path& file);
   void RestoreState(v1::RunnerCheckpoint saved);
@@ -286,39 +288,11 @@ absl::Status JobRun::SetUpBlending(std::istream* engine) {
   vessel_ = std::move(plan.vessel);
   const auto& components = plan.components;
   const auto* particles = &plan.particles;
-  std::vector<uint8_t> is_api(particles->radii_m.size());
-  for (std::size_t i = 0; i < is_api.size(); ++i) {
-    is_api[i] = particles->component_index[i] == particles->api_component ? 1 : 0;
-  }
-  blend::FillOptions fill;
-  fill.pattern = spec::ToLoadingPattern(b.filling().pattern());
-  fill.seed = b.filling().seed();
-  // Stop requests are polled at the first report and then every kPollIntervalS, as while
-  // stepping (a worker's poll may wait on purpose in its fault tests).
-  std::optional<Clock::time_point> last_poll;
-  fill.progress = [&](std::size_t placed, std::size_t total) {
-    EmitFillingProgress(placed, total);
-    const auto now = Clock::now();
-    if (last_poll && Seconds(now - *last_poll) < kPollIntervalS) return true;
-    last_poll = now;
-    return !observer_.StopRequested();
-  };
-  blend::MeshQuery query(vessel_.mesh);
-  absl::StatusOr<blend::FillResult> filled;
-  if (engine) {
-    // Restored: the particles only size the time step and skin (Simulation::Restore); any
-    // point inside the domain box will do.
-    filled.emplace().positions_m.assign(particles->radii_m.size(), vessel_.axis_point_m);
-  } else {
-    filled = blend::FillVessel(query, particles->radii_m, is_api, fill);
-  }
-  if (absl::IsCancelled(filled.status())) {
-    return absl::CancelledError(absl::StrCat("run stopped on request: ", filled.status().message(),
-                                             "; no checkpoint yet (a new run fills again)"));
-  }
-  if (!filled.ok()) {
-    return absl::Status(filled.status().code(),
-                        absl::StrCat("blending.filling: ", filled.status().message()));
+  // Restored: the particles only size the time step and skin (Simulation::Restore); any point
+  // inside the domain box will do.
+  std::vector<blend::Vec3> positions(particles->radii_m.size(), vessel_.axis_point_m);
+  if (!engine) {
+    BLENDSIM_ASSIGN_OR_RETURN(positions, FillVessel(*particles));
   }
 
   dem::SimulationConfig config;
@@ -338,7 +312,7 @@ absl::Status JobRun::SetUpBlending(std::istream* engine) {
   config.particles.reserve(particles->radii_m.size());
   for (std::size_t i = 0; i < particles->radii_m.size(); ++i) {
     dem::ParticleInit init;
-    init.position_m = spec::ToDemVec(filled->positions_m[i]);
+    init.position_m = spec::ToDemVec(positions[i]);
     init.radius_m = particles->radii_m[i];
     init.material = material_of_component[particles->component_index[i]];
     config.particles.push_back(init);
@@ -613,6 +587,39 @@ absl::Status JobRun::WriteCheckpoint() {
   return absl::OkStatus();
 }
 
+absl::StatusOr<std::vector<blend::Vec3>> JobRun::FillVessel(
+    const blend::FormulationResult& particles) {
+  const auto& b = spec_.blending();
+  std::vector<uint8_t> is_api(particles.radii_m.size());
+  for (std::size_t i = 0; i < is_api.size(); ++i) {
+    is_api[i] = particles.component_index[i] == particles.api_component ? 1 : 0;
+  }
+  blend::FillOptions fill;
+  fill.pattern = spec::ToLoadingPattern(b.filling().pattern());
+  fill.seed = b.filling().seed();
+  // Stop requests are polled at the first report and then every kPollIntervalS, as while
+  // stepping (a worker's poll may wait on purpose in its fault tests).
+  std::optional<Clock::time_point> last_poll;
+  fill.progress = [&](std::size_t placed, std::size_t total) {
+    EmitFillingProgress(placed, total);
+    const auto now = Clock::now();
+    if (last_poll && Seconds(now - *last_poll) < kPollIntervalS) return true;
+    last_poll = now;
+    return !observer_.StopRequested();
+  };
+  const blend::MeshQuery query(vessel_.mesh);
+  auto filled = blend::FillVessel(query, particles.radii_m, is_api, fill);
+  if (absl::IsCancelled(filled.status())) {
+    return absl::CancelledError(absl::StrCat("run stopped on request: ", filled.status().message(),
+                                             "; no checkpoint yet (a new run fills again)"));
+  }
+  if (!filled.ok()) {
+    return absl::Status(filled.status().code(),
+                        absl::StrCat("blending.filling: ", filled.status().message()));
+  }
+  return std::move(filled->positions_m);
+}
+
 absl::StatusOr<v1::RunnerCheckpoint> JobRun::ReadRunnerCheckpoint(
     const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -695,7 +702,7 @@ absl::StatusOr<RunResult> JobRun::Run() {
   std::optional<std::istringstream> engine;
   if (options_.resume_checkpoint) {
     BLENDSIM_ASSIGN_OR_RETURN(saved, ReadRunnerCheckpoint(*options_.resume_checkpoint));
-    engine.emplace(saved->engine());
+    engine.emplace(std::move(*saved->mutable_engine()));  // moved, not copied (hundreds of MB)
   }
   std::istream* from = engine ? &*engine : nullptr;
   BLENDSIM_RETURN_IF_ERROR(spec_.has_simulation() ? SetUpSimulation(from) : SetUpBlending(from));
