@@ -173,5 +173,18 @@ TEST_P(HertzMindlinBatch, MatchesTheScalarLawContactByContact) {
 INSTANTIATE_TEST_SUITE_P(Coefficients, HertzMindlinBatch, ::testing::Values(true, false),
                          [](const auto& p) { return p.param ? "Uniform" : "PerContact"; });
 
+// The fields' stride is whole vectors of 8 and an odd number of cache lines, so that the
+// fields of one contact never share an L1 set (a 512-double stride put all of them in one).
+TEST(ContactBatch, FieldStrideIsAnOddNumberOfCacheLines) {
+  for (std::size_t count = 1; count < 5000; count += 7) {
+    ContactBatch b;
+    b.Reserve(count);
+    EXPECT_GE(b.cap, count);
+    EXPECT_EQ(b.cap % 8, 0u) << count;
+    EXPECT_EQ(b.cap / 8 % 2, 1u) << count;
+    EXPECT_EQ(b[1] - b[0], static_cast<std::ptrdiff_t>(b.cap));
+  }
+}
+
 }  // namespace
 }  // namespace blendsim::dem::internal

@@ -107,9 +107,14 @@ struct ContactBatch {
   ContactCoefficients coefficients;
   double dt = 0.0;
   double* operator[](int field) { return data.data() + field * cap; }
+  // The fields' stride is a whole number of vectors of 8 (EvaluateBatch), and an odd number of
+  // 64-byte lines: a stride of 512 doubles put all 38 fields of a contact in one set of the
+  // 8-way L1 cache, and the force loop of the thread that got it (vb_mono_50k, 2 threads) ran
+  // at half speed.
   void Reserve(std::size_t count) {
     if (count <= cap) return;
-    cap = (count + count / 2 + 16 + 7) / 8 * 8;  // whole vectors of 8 (EvaluateBatch)
+    cap = (count + count / 2 + 16 + 7) / 8 * 8;
+    if (cap / 8 % 2 == 0) cap += 8;
     data.assign(kNumFields * cap, 0.0);
   }
 };
