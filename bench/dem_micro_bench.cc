@@ -100,7 +100,7 @@ void BM_NeighborBuild(benchmark::State& state) {
   }
   std::vector<uint32_t> order, offsets, nbr;
   blendsim::dem::internal::PairListBuilder b;
-  b.SpatialOrder({x.data(), y.data(), z.data(), r.data(), n}, 2.5e-3, nullptr, 1, order);
+  b.SpatialOrder({x.data(), y.data(), z.data(), r.data(), n}, 2.5e-3, nullptr, nullptr, 1, order);
   for (auto _ : state) {
     b.Build({x.data(), y.data(), z.data(), r.data(), n}, 5e-4, static_cast<int>(state.range(2)),
             offsets, nbr);

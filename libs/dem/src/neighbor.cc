@@ -22,8 +22,9 @@ uint64_t Spread3(uint64_t v) {  // 21 bits -> every third bit
 
 }  // namespace
 
-void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const uint64_t* tiebreak,
-                                   int num_threads, std::vector<uint32_t>& order) {
+void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const uint32_t* zone,
+                                   const uint64_t* tiebreak, int num_threads,
+                                   std::vector<uint32_t>& order) {
   const std::size_t n = p.n;
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (std::size_t i = 0; i < n; ++i) {
@@ -38,10 +39,10 @@ void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const ui
   for (int k = 0; k < 3; ++k) {
     while ((hi[k] - lo[k]) / h > 2.0e6) h *= 2.0;
   }
-  const auto before = [tiebreak](const std::pair<uint64_t, uint32_t>& a,
-                                 const std::pair<uint64_t, uint32_t>& b) {
-    if (a.first != b.first) return a.first < b.first;
-    return tiebreak ? tiebreak[a.second] < tiebreak[b.second] : a.second < b.second;
+  const auto before = [tiebreak](const OrderKey& a, const OrderKey& b) {
+    if (a.zone != b.zone) return a.zone < b.zone;
+    if (a.code != b.code) return a.code < b.code;
+    return tiebreak ? tiebreak[a.index] < tiebreak[b.index] : a.index < b.index;
   };
   // Each thread codes and sorts a contiguous chunk; the chunks are then merged pairwise.
   const int nt = std::max(1, num_threads);
@@ -55,7 +56,8 @@ void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const ui
       const uint64_t ix = static_cast<uint64_t>((p.x[i] - lo[0]) / h);
       const uint64_t iy = static_cast<uint64_t>((p.y[i] - lo[1]) / h);
       const uint64_t iz = static_cast<uint64_t>((p.z[i] - lo[2]) / h);
-      keys_[i] = {Spread3(ix) | Spread3(iy) << 1 | Spread3(iz) << 2, static_cast<uint32_t>(i)};
+      keys_[i] = {zone ? zone[i] : 0u, static_cast<uint32_t>(i),
+                  Spread3(ix) | Spread3(iy) << 1 | Spread3(iz) << 2};
     }
     std::sort(keys_.begin() + bound[t], keys_.begin() + bound[t + 1], before);
   }
@@ -71,7 +73,7 @@ void PairListBuilder::SpatialOrder(const PositionsView& p, double cell, const ui
     keys_.swap(merged_);
   }
   order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = keys_[i].second;
+  for (std::size_t i = 0; i < n; ++i) order[i] = keys_[i].index;
 }
 
 void PairListBuilder::Build(const PositionsView& p, double extra, int num_threads,

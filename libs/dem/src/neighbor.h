@@ -28,11 +28,11 @@ class PairListBuilder {
   void Build(const PositionsView& p, double extra, int num_threads, std::vector<uint32_t>& offsets,
              std::vector<uint32_t>& neighbors);
 
-  // Spatial order for cache locality: indices sorted by the Morton code of a grid with the
-  // given cell size (ties by `tiebreak`, else by index). order[new] = old. The order is a
-  // strict total one, so the result does not depend on num_threads.
-  void SpatialOrder(const PositionsView& p, double cell, const uint64_t* tiebreak, int num_threads,
-                    std::vector<uint32_t>& order);
+  // Spatial order for cache locality: indices sorted by `zone` (if given), then by the Morton
+  // code of a grid with the given cell size (ties by `tiebreak`, else by index). order[new] =
+  // old. The order is a strict total one, so the result does not depend on num_threads.
+  void SpatialOrder(const PositionsView& p, double cell, const uint32_t* zone,
+                    const uint64_t* tiebreak, int num_threads, std::vector<uint32_t>& order);
 
   int num_levels() const { return static_cast<int>(levels_.size()); }
   std::size_t memory_bytes() const;
@@ -52,7 +52,12 @@ class PairListBuilder {
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> thread_pairs_;
   std::vector<std::vector<uint32_t>> level_fill_;
   std::vector<uint32_t> row_fill_;
-  std::vector<std::pair<uint64_t, uint32_t>> keys_, merged_;  // SpatialOrder
+  struct OrderKey {
+    uint32_t zone;
+    uint32_t index;
+    uint64_t code;
+  };
+  std::vector<OrderKey> keys_, merged_;  // SpatialOrder
   double lo_[3] = {0, 0, 0};
 };
 

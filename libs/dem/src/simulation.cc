@@ -545,6 +545,99 @@ void Simulation::Impl::BuildWallCandidates() {
   for (int t = 0; t < nt; ++t) wall_cand.insert(wall_cand.end(), per[t].begin(), per[t].end());
 }
 
+// Cost model, in units of one pair candidate's distance test (~7 ns): per particle 3 (its row,
+// the accumulation, the half kicks), per candidate 1, per touching pair 3.5 (law and scatter),
+// per wall candidate 3.5, per touching wall contact 12; a least-squares fit of the force
+// loop's per-batch times on the drum and V-blender benchmarks (docs/dem.md). "Touching" is
+// the history's flag: contacts live longer than a list.
+double Simulation::Impl::ParticleCost(std::size_t i) const {
+  constexpr double kPerParticle = 3.0, kPerCandidate = 1.0, kPerContact = 3.5,
+                   kPerWallCandidate = 3.5, kPerWallContact = 12.0;
+  double c = kPerParticle;
+  for (uint32_t k = nbr_offsets[i]; k < nbr_offsets[i + 1]; ++k) {
+    c += nbr_state[k].active() ? kPerCandidate + kPerContact : kPerCandidate;
+  }
+  for (uint32_t k = wall_offsets[i]; k < wall_offsets[i + 1]; ++k) {
+    c += wall_state[k].active() ? kPerWallCandidate + kPerWallContact : kPerWallCandidate;
+  }
+  return c;
+}
+
+// With automatic chunks on several threads, the homes are slabs: the kept particles are cut
+// across the axis along which they extend farthest, at the quantiles of their cost (the
+// current lists'; one each at the first rebuild), into one slab per thread. In each slab but
+// the last, the particles that may pair with the next slab come first: zone 2h is that layer
+// of home h, zone 2h + 1 the rest of it. Pairs live under the smaller index, so home h + 1's
+// chunks then receive ghost rows only from home h's first chunks, which its thread runs first,
+// and every chunk can be kicked as soon as its own forces are done. (Cut along the Morton
+// order, the homes met along a staircase: on drum_mono_10k a third of the second home waited
+// for the first home's last chunks, and the first thread idled while they were kicked.)
+bool Simulation::Impl::HomeZones(const std::vector<uint32_t>& keep, int nt) {
+  home_begin.clear();
+  const std::size_t n = keep.size();
+  if (nt < 2 || options.num_chunks > 0 || n == 0) return false;
+  RebuildScratch& sc = rebuild_scratch;
+  const auto a = ParticleStoreAccess::Get(store);
+  const double* coord[3] = {a.x, a.y, a.z};
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, rmax = 0.0;
+  for (uint32_t i : keep) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], coord[d][i]);
+      hi[d] = std::max(hi[d], coord[d][i]);
+    }
+    rmax = std::max(rmax, a.radius[i]);
+  }
+  int axis = 0;
+  for (int d = 1; d < 3; ++d) {
+    if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
+  }
+  const double* s = coord[axis];
+  constexpr int kBins = 4096;
+  const double width = (hi[axis] - lo[axis]) / kBins;
+  if (!(width > 0.0)) return false;
+  const bool lists = nbr_offsets.size() == store.size() + 1 && nbr_state.size() == nbr.size() &&
+                     wall_offsets.size() == store.size() + 1 &&
+                     wall_state.size() == wall_cand.size();
+  std::vector<double>& hist = sc.home_hist;
+  hist.assign(kBins, 0.0);
+  for (uint32_t i : keep) {
+    const int b = std::min(kBins - 1, static_cast<int>((s[i] - lo[axis]) / width));
+    hist[b] += lists ? ParticleCost(i) : 1.0;
+  }
+  double total = 0.0;
+  for (double h : hist) total += h;
+  // plane[h] is where home h begins (h = 1 .. nt-1): the upper edge of the bin in which the
+  // cumulated cost reaches h / nt of the total.
+  std::vector<double> plane(nt + 1, -std::numeric_limits<double>::infinity());
+  plane[nt] = std::numeric_limits<double>::infinity();
+  double cum = 0.0;
+  for (int b = 0, h = 1; b < kBins && h < nt; ++b) {
+    cum += hist[b];
+    for (; h < nt && cum >= total * h / nt; ++h) plane[h] = lo[axis] + (b + 1) * width;
+  }
+  // A pair (i, j) is listed when |x_i - x_j| < r_i + r_j + skin + range.
+  const double reach = rmax + skin + range;
+  std::vector<uint32_t>& zone = sc.zone;
+  ResizeForOverwrite(zone, n);
+  std::vector<uint32_t> count(nt, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t i = keep[k];
+    const int h = static_cast<int>(std::upper_bound(plane.begin() + 1, plane.end() - 1, s[i]) -
+                                   plane.begin()) -
+                  1;
+    const bool layer = h + 1 < nt && s[i] >= plane[h + 1] - (a.radius[i] + reach);
+    zone[k] = 2 * static_cast<uint32_t>(h) + (layer ? 0u : 1u);
+    ++count[h];
+  }
+  const std::size_t min_home = static_cast<std::size_t>(ChunksFor(n) / nt);
+  for (uint32_t c : count) {
+    if (c < std::max<std::size_t>(min_home, 1)) return false;
+  }
+  home_begin.assign(nt + 1, 0);
+  for (int h = 0; h < nt; ++h) home_begin[h + 1] = home_begin[h] + count[h];
+  return true;
+}
+
 bool Simulation::Impl::UsablePartition(const std::vector<uint32_t>& p) const {
   const std::size_t n = store.size();
   if (p.size() != static_cast<std::size_t>(ChunksFor(n)) + 1 || p.front() != 0 || p.back() != n) {
@@ -563,35 +656,21 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
   } else {
     part.assign(nc + 1, 0);
     part[nc] = static_cast<uint32_t>(n);
-    // Cost model, in units of one pair candidate's distance test (~7 ns): per particle 3
-    // (its row, the accumulation, the half kicks), per candidate 1, per touching pair 3.5 (law
-    // and scatter), per wall candidate 3.5, per touching wall contact 12; a least-squares fit
-    // of the force loop's per-batch times on the drum and V-blender benchmarks (docs/dem.md).
-    // "Touching" is the history's flag as of this rebuild: contacts live longer than a list.
-    // The flags change between rebuilds, so a restored run cannot recompute the partition:
-    // checkpoints store it (format v2), as they store the lists.
-    constexpr double kPerParticle = 3.0, kPerCandidate = 1.0, kPerContact = 3.5,
-                     kPerWallCandidate = 3.5, kPerWallContact = 12.0;
+    // The flags that ParticleCost reads change between rebuilds, so a restored run cannot
+    // recompute the partition: checkpoints store it (format v2), as they store the lists.
     std::vector<double>& cost = rebuild_scratch.cost;
     ResizeForOverwrite(cost, n + 1);
     cost[0] = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      double c = kPerParticle;
-      for (uint32_t k = nbr_offsets[i]; k < nbr_offsets[i + 1]; ++k) {
-        c += nbr_state[k].active() ? kPerCandidate + kPerContact : kPerCandidate;
-      }
-      for (uint32_t k = wall_offsets[i]; k < wall_offsets[i + 1]; ++k) {
-        c += wall_state[k].active() ? kPerWallCandidate + kPerWallContact : kPerWallCandidate;
-      }
-      cost[i + 1] = cost[i] + c;
-    }
-    // Each home's share of the cost, split so that the chunks at the home's ends are smaller:
-    // the weights fall geometrically from 1 in the middle to kEndChunkWeight at both ends.
-    // The last chunks a thread runs (its own last, or those it takes from the back of another
-    // home) are then small, so the threads finish closer together, and a home's first chunk,
-    // whose kick waits for the previous home's last chunks, is quick to kick. Equal chunks
-    // when options.num_chunks is set, so that the chunks do not depend on the thread count.
+    for (std::size_t i = 0; i < n; ++i) cost[i + 1] = cost[i] + ParticleCost(i);
+    // Each home (a slab of HomeZones, else a share of the cost) is split so that the chunks at
+    // its ends are smaller: the weights fall geometrically from 1 in the middle to
+    // kEndChunkWeight at both ends. The last chunks a thread runs (its own last, or those it
+    // takes from the back of another home) are then small, so the threads finish closer
+    // together, and the next home's chunks wait for a quick first chunk. Equal chunks when
+    // options.num_chunks is set, so that the chunks do not depend on the thread count.
     const int per_home = nc / threads;
+    const bool slabs = home_begin.size() == std::size_t(threads) + 1 && home_begin.back() == n &&
+                       nc == per_home * threads;
     const bool shaped = options.num_chunks == 0 && per_home > 2 && nc == per_home * threads;
     std::vector<double> home_share(per_home + 1, 0.0);  // cumulative, of one home
     for (int j = 0; j < per_home; ++j) {
@@ -605,7 +684,13 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
     };
     std::size_t i = 0;
     for (int c = 1; c < nc; ++c) {
-      const double target = cost[n] * share_before(c);
+      double target = cost[n] * share_before(c);
+      if (slabs) {  // the home's own cost; its first chunk starts at the home's first particle
+        const int h = c / per_home, j = c % per_home;
+        const double lo = cost[home_begin[h]], hi = cost[home_begin[h + 1]];
+        target = lo + (hi - lo) * (shaped ? home_share[j] / home_share[per_home]
+                                          : static_cast<double>(j) / per_home);
+      }
       while (i < n && cost[i] < target) ++i;
       part[c] = static_cast<uint32_t>(i);
     }
@@ -763,14 +848,17 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
   keep.resize(kept);
   const std::size_t n = kept;
   const int nt = ThreadsFor(n);
-  // Spatial order of the kept particles (Morton order of cells about one diameter wide).
+  // Spatial order of the kept particles: by home slab (HomeZones), then the Morton order of
+  // cells about one diameter wide.
   ResizeForOverwrite(order, n);
+  home_begin.clear();
   if (n > 0) {
     double rmin = std::numeric_limits<double>::infinity();
     for (uint32_t i : keep) rmin = std::min(rmin, a.radius[i]);
     std::vector<uint32_t>& sub = sc.sub;
+    const uint32_t* zone = HomeZones(keep, nt) ? sc.zone.data() : nullptr;
     if (n == old_n) {  // the usual case (nothing removed): sort the store's own arrays
-      builder.SpatialOrder({a.x, a.y, a.z, a.radius, n}, 2.0 * rmin + skin, a.id, nt, order);
+      builder.SpatialOrder({a.x, a.y, a.z, a.radius, n}, 2.0 * rmin + skin, zone, a.id, nt, order);
     } else {
       for (auto* v : {&sc.kx, &sc.ky, &sc.kz}) ResizeForOverwrite(*v, n);
       ResizeForOverwrite(sc.kid, n);
@@ -781,7 +869,7 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
         sc.kid[k] = a.id[keep[k]];
       }
       builder.SpatialOrder({sc.kx.data(), sc.ky.data(), sc.kz.data(), nullptr, n},
-                           2.0 * rmin + skin, sc.kid.data(), nt, sub);
+                           2.0 * rmin + skin, zone, sc.kid.data(), nt, sub);
       for (std::size_t k = 0; k < n; ++k) order[k] = keep[sub[k]];
     }
   }

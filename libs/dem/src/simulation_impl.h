@@ -116,6 +116,9 @@ class Simulation::Impl {
   // --- scratch (not state) ---
   internal::PairListBuilder builder;
   std::vector<uint32_t> part;  // chunk c is particles [part[c], part[c+1])
+  // Thread h's home is particles [home_begin[h], home_begin[h + 1]) as the last rebuild sorted
+  // them (HomeZones); empty where the homes are shares of the cost along the Morton order.
+  std::vector<uint32_t> home_begin;
   // Ghost rows: chunk c accumulates the forces of its pairs on particles of later chunks in
   // rows of its own after the particles' rows in `acc`: rows [n + ghost_base[c], n +
   // ghost_base[c + 1]), one per particle of ghost_ids[c] (sorted). For a candidate k of chunk
@@ -176,7 +179,8 @@ class Simulation::Impl {
   // Rebuild's working arrays, kept between rebuilds (buffers.h says why).
   struct RebuildScratch {
     std::vector<uint32_t> keep, sub;
-    std::vector<double> kx, ky, kz, cost;
+    std::vector<double> kx, ky, kz, cost, home_hist;
+    std::vector<uint32_t> zone;
     std::vector<uint64_t> kid;
     std::vector<std::vector<internal::WallCandidate>> wall_cand;  // per thread
     // One block per element type of the store's arrays, for reordering them.
@@ -218,6 +222,12 @@ class Simulation::Impl {
   void Partition(const std::vector<uint32_t>* saved = nullptr);
   bool UsablePartition(const std::vector<uint32_t>& p) const;
   bool NeedsRebuild(double max_disp2) const;
+  // Particle i's share of the force pass in Partition's cost model, from the current lists.
+  double ParticleCost(std::size_t i) const;
+  // Zones for the rebuild's sort (sc.zone, per kept particle) that cut the particles into
+  // one slab per thread, and the slabs' sizes (home_begin, still to be summed). False where
+  // the homes stay shares of the Morton order.
+  bool HomeZones(const std::vector<uint32_t>& keep, int nt);
   void Advance(int64_t nsteps);
   double FirstKickDrift();
   // Particles [part[c], part[c + 1]): kSecondKick, the second half kick of the step whose

@@ -5,6 +5,7 @@
 //   momentum: a free cluster with friction, rolling friction and damping keeps its linear and
 //     angular momentum (about the origin, spin included);
 //   determinism and checkpoint/restart: bitwise equality of particle arrays.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -199,6 +200,38 @@ TEST(Determinism, AutomaticChunksAreSmallAtTheEndsOfEachHome) {
   EXPECT_NEAR(std::accumulate(automatic.begin(), automatic.begin() + 7, 0.0), 4000, 40);
   const std::vector<double> fixed = sizes(*MustCreate(config(14)));
   for (double n : fixed) EXPECT_NEAR(n, 8000.0 / 14, 60);
+}
+
+// With automatic chunks the threads' homes are slabs across the longest extent, and the first
+// home's particles that may pair with the second home come first in it (HomeZones), so that
+// the second home's chunks wait only for the first home's first chunks.
+TEST(Determinism, AutomaticHomesAreSlabsWithTheSharedLayerFirst) {
+  Material m = MakeMaterial(1e7 * 2.5, 0.25, 1500, 0.3, 0.4, 0.2);
+  constexpr double kSpacing = 2.1e-3;
+  SimulationConfig c = testing::OneMaterialConfig(m, 1e-5);
+  c.options.num_threads = 2;
+  for (int i = 0; i < 40; ++i)  // longest along x; every particle costs the same
+    for (int j = 0; j < 10; ++j)
+      for (int k = 0; k < 10; ++k)
+        c.particles.push_back(Sphere({i * kSpacing, j * kSpacing, k * kSpacing}, {}, 1e-3));
+  auto sim = MustCreate(std::move(c));
+  const auto& ranges = sim->stats().chunk_ranges;
+  ASSERT_EQ(ranges.size(), 7u);  // 4000 / (512 x 2) = 3 per home
+  const std::size_t second = ranges[3];
+  EXPECT_EQ(second, 2000u);  // the plane between the 20th and 21st layers
+  const auto x = sim->particles().x();
+  const double first_max = *std::max_element(x.begin(), x.begin() + second);
+  const double second_min = *std::min_element(x.begin() + second, x.end());
+  EXPECT_LT(first_max, second_min);
+  // The first home's last layer (next to the second home) precedes its layers three and more
+  // spacings away, which cannot pair with the second home.
+  std::size_t last_layer_end = 0, far_begin = second;
+  for (std::size_t i = 0; i < second; ++i) {
+    if (x[i] > 18.5 * kSpacing) last_layer_end = i + 1;
+    if (x[i] < 16.5 * kSpacing) far_begin = std::min(far_begin, i);
+  }
+  EXPECT_LE(last_layer_end, far_begin);
+  EXPECT_GE(last_layer_end, 100u);  // the whole 10 x 10 layer
 }
 
 TEST(Determinism, TwoRunsOnTwoThreadsAreBitwiseEqual) {
