@@ -225,8 +225,8 @@ class Simulation::Impl {
   // Particle i's share of the force pass in Partition's cost model, from the current lists.
   double ParticleCost(std::size_t i) const;
   // Zones for the rebuild's sort (sc.zone, per kept particle) that cut the particles into
-  // one slab per thread, and the slabs' sizes (home_begin, still to be summed). False where
-  // the homes stay shares of the Morton order.
+  // one slab per thread, and where each slab will begin in the sorted order (home_begin).
+  // False where the homes stay shares of the Morton order.
   bool HomeZones(const std::vector<uint32_t>& keep, int nt);
   void Advance(int64_t nsteps);
   double FirstKickDrift();
