@@ -215,23 +215,33 @@ TEST(Determinism, AutomaticHomesAreSlabsWithTheSharedLayerFirst) {
       for (int k = 0; k < 10; ++k)
         c.particles.push_back(Sphere({i * kSpacing, j * kSpacing, k * kSpacing}, {}, 1e-3));
   auto sim = MustCreate(std::move(c));
-  const auto& ranges = sim->stats().chunk_ranges;
-  ASSERT_EQ(ranges.size(), 7u);  // 4000 / (512 x 2) = 3 per home
-  const std::size_t second = ranges[3];
-  EXPECT_EQ(second, 2000u);  // the plane between the 20th and 21st layers
-  const auto x = sim->particles().x();
-  const double first_max = *std::max_element(x.begin(), x.begin() + second);
-  const double second_min = *std::min_element(x.begin() + second, x.end());
-  EXPECT_LT(first_max, second_min);
-  // The first home's last layer (next to the second home) precedes its layers three and more
-  // spacings away, which cannot pair with the second home.
-  std::size_t last_layer_end = 0, far_begin = second;
-  for (std::size_t i = 0; i < second; ++i) {
-    if (x[i] > 18.5 * kSpacing) last_layer_end = i + 1;
-    if (x[i] < 16.5 * kSpacing) far_begin = std::min(far_begin, i);
+  // The first home ends at x < the second's; its last layer (next to the second home)
+  // precedes its layers three and more spacings away, which cannot pair with the second home.
+  auto expect_slabs = [&](const char* when) {
+    const auto& ranges = sim->stats().chunk_ranges;
+    ASSERT_EQ(ranges.size(), 7u) << when;  // 3 chunks per home
+    const std::size_t second = ranges[3];
+    const auto x = sim->particles().x();
+    const double first_max = *std::max_element(x.begin(), x.begin() + second);
+    const double second_min = *std::min_element(x.begin() + second, x.end());
+    EXPECT_LT(first_max, second_min) << when;
+    std::size_t last_layer_end = 0, far_begin = second;
+    for (std::size_t i = 0; i < second; ++i) {
+      if (x[i] > first_max - 0.5 * kSpacing) last_layer_end = i + 1;
+      if (x[i] < first_max - 2.5 * kSpacing) far_begin = std::min(far_begin, i);
+    }
+    EXPECT_LE(last_layer_end, far_begin) << when;
+    EXPECT_GE(last_layer_end, 100u) << when;  // the whole 10 x 10 layer
+  };
+  EXPECT_EQ(sim->stats().chunk_ranges[3], 2000u);  // the plane between layers 20 and 21
+  expect_slabs("after Create");
+  // Removing particles takes the rebuild's other path (the kept particles are copied out).
+  std::vector<uint64_t> remove;
+  for (std::size_t i = 0; i < sim->particles().size(); ++i) {
+    if (sim->particles().x()[i] < 4.5 * kSpacing) remove.push_back(sim->particles().id()[i]);
   }
-  EXPECT_LE(last_layer_end, far_begin);
-  EXPECT_GE(last_layer_end, 100u);  // the whole 10 x 10 layer
+  ASSERT_EQ(sim->RemoveParticles(remove), 500u);
+  expect_slabs("after removing the first five layers");
 }
 
 TEST(Determinism, TwoRunsOnTwoThreadsAreBitwiseEqual) {
