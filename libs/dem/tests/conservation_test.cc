@@ -233,8 +233,8 @@ TEST(Determinism, AutomaticHomesAreSlabsWithTheSharedLayerFirst) {
     EXPECT_LE(last_layer_end, far_begin) << when;
     EXPECT_GE(last_layer_end, 100u) << when;  // the whole 10 x 10 layer
   };
+  ASSERT_NO_FATAL_FAILURE(expect_slabs("after Create"));
   EXPECT_EQ(sim->stats().chunk_ranges[3], 2000u);  // the plane between layers 20 and 21
-  expect_slabs("after Create");
   // Removing particles takes the rebuild's other path (the kept particles are copied out).
   std::vector<uint64_t> remove;
   for (std::size_t i = 0; i < sim->particles().size(); ++i) {
