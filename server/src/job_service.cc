@@ -324,6 +324,10 @@ absl::Status JobServiceImpl::Series(const grpc::ServerContext& context,
     return absl::InvalidArgumentError(
         absl::StrCat("from_child must be >= 0, got ", request.from_child()));
   }
+  if (request.max_children() < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_children must be >= 0 (0 = no count limit), got ", request.max_children()));
+  }
   BLENDSIM_ASSIGN_OR_RETURN(std::vector<jobstore::Job> children,
                             d_.store->ListChildren(job.job_id));
   response.set_total_children(static_cast<int>(children.size()));
@@ -332,6 +336,10 @@ absl::Status JobServiceImpl::Series(const grpc::ServerContext& context,
   const std::size_t budget = static_cast<std::size_t>(d_.config->max_message_bytes) / 2;
   std::size_t used = 0;
   for (int c = request.from_child(); c < static_cast<int>(children.size()); ++c) {
+    if (request.max_children() > 0 && response.children_size() == request.max_children()) {
+      response.set_next_child(c);
+      break;
+    }
     v1::ChildSeries child;
     child.set_job_id(absl::StrCat(children[c].job_id));
     child.set_name(children[c].name);

@@ -146,6 +146,43 @@ TEST_F(ParentJobsTest, ASweepRunsEachChildOnceThroughServerAndWorkerKills) {
   ASSERT_EQ(json.code, 0) << json.err;
   EXPECT_THAT(json.out, HasSubstr("\"children\": [{\"job_id\": "));
   EXPECT_THAT(json.out, HasSubstr("\"series\": {\"bins\": ["));
+
+  // GetSeries pages a parent's children: pages of at most five, in creation order, each child
+  // once with its own points, next_child 0 on the last page.
+  std::vector<std::string> paged;
+  int from = 0, pages = 0;
+  do {
+    v1::GetSeriesRequest request;
+    request.set_job_id(parent);
+    request.set_from_child(from);
+    request.set_max_children(5);
+    v1::GetSeriesResponse page;
+    const grpc::Status got =
+        env_->JobStub()->GetSeries(env_->Context(alice_).get(), request, &page);
+    ASSERT_TRUE(got.ok()) << got.error_message();
+    ASSERT_EQ(page.total_children(), 12);
+    ASSERT_EQ(page.children_size(), std::min(5, 12 - from)) << "page from " << from;
+    for (const v1::ChildSeries& c : page.children()) {
+      paged.push_back(c.job_id());
+      EXPECT_EQ(c.points_size(), 4) << c.job_id();  // 0.3 s at 0.1 s: T_0 .. T_3
+    }
+    from = page.next_child();
+    ++pages;
+  } while (from > 0 && pages < 10);
+  EXPECT_EQ(pages, 3);
+  ASSERT_EQ(paged.size(), 12u);
+  EXPECT_EQ(std::set<std::string>(paged.begin(), paged.end()), children);
+  for (std::size_t k = 1; k < paged.size(); ++k) {
+    EXPECT_LT(std::stoll(paged[k - 1]), std::stoll(paged[k])) << "creation order";
+  }
+  v1::GetSeriesRequest bad;
+  bad.set_job_id(parent);
+  bad.set_max_children(-1);
+  v1::GetSeriesResponse unused;
+  const grpc::Status refused =
+      env_->JobStub()->GetSeries(env_->Context(alice_).get(), bad, &unused);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.error_message(), HasSubstr("max_children must be >= 0"));
 }
 
 TEST_F(ParentJobsTest, CancellingASweepCancelsEveryChild) {
