@@ -4,8 +4,14 @@
 # must work at. The study published only the relative biases of its bulk tests (NOTES.md,
 # Table 6), not the measured angles: `measured: 38` below is an example value; put your own
 # measurement (and its standard deviation) there.
-# With one measured angle and two frictions the tests cannot fix both; the result says so
-# (calibration.json "statements": which parameters trade off along a ridge).
+# The fitted parameters are the particle-wall static friction and the particle-particle
+# rolling friction: in this drum (50 mm long, 7 particle diameters; mantle and end walls of
+# the wall material) the angle follows the particle-wall friction. Measured on this engine
+# (bench/results/2026-12-18-drum-wall-friction.md): with the walls at 0.4/0.3 the angle was
+# 56.9-59.9 deg over particle-particle mu_s 0.24-0.75 and mu_r 0.12-0.57 (six trials), and
+# with the walls at 0.1/0.05 it fell to 29.5 +- 9.3 and 31.4 +- 12 deg (the bed slips on the
+# mantle). With one measured angle and two frictions the tests cannot fix both; the result
+# says so (calibration.json "statements": which parameters trade off along a ridge).
 #   blendsim run --check examples/calibration-smcc.yaml   # cost of one trial and the budget
 #   blendsim submit examples/calibration-smcc.yaml        # then: blendsim status ID
 name: calibration-smcc
@@ -15,8 +21,8 @@ calibration:
   trials_in_flight: 2
   seed: 1
   parameters:
-    - {field: "materials[0].self.static_friction", lower: 0.2, upper: 0.8}
-    - {field: "materials[0].self.rolling_friction", lower: 0.05, upper: 0.6}
+    - {field: "interactions[0].params.static_friction", lower: 0.1, upper: 0.6}
+    - {field: "materials[0].self.rolling_friction", lower: 0.05, upper: 0.5}
   targets:
     - {test: drum, measurement: dynamic_angle_of_repose, measured: 38, measured_sd: 1.5, unit: deg}
   tests:
