@@ -13,7 +13,8 @@ PACKAGES=(
   chromium libpng-dev  # libs/report's browser test: headless Chromium, PNG encode/decode
 )
 # Optional extras: liggghts for bench/ (the reference DEM code), paraview (pvpython, ~440 MB)
-# for the slow test examples.xdmf_opens_in_paraview, clang with libFuzzer and libomp for
+# for the tests xdmf.paraview_reads_posed_vessel and examples.xdmf_opens_in_paraview (skipped
+# without it; Debian 12's python3-vtk9 has no XDMF reader), clang with libFuzzer and libomp for
 # bench/fuzz_spec.sh (the slow test fuzz.spec_reader).
 for arg in "$@"; do
   case $arg in

@@ -71,6 +71,13 @@ add_test(NAME examples.xdmf_opens_in_paraview
                  ${CMAKE_CURRENT_BINARY_DIR}/tiny-drum)
 set_tests_properties(examples.xdmf_opens_in_paraview PROPERTIES LABELS slow TIMEOUT 600
                      SKIP_RETURN_CODE 77)
+# ParaView's XDMF 3 reader opens a short simulation job's results.xdmf: time steps, particles,
+# the paddle mesh wall in its pose at each (seconds; skipped without pvpython).
+add_test(NAME xdmf.paraview_reads_posed_vessel
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/xdmf/check_xdmf_reader.py
+                 $<TARGET_FILE:blendsim> ${CMAKE_CURRENT_BINARY_DIR}/xdmf-paddle)
+set_tests_properties(xdmf.paraview_reads_posed_vessel PROPERTIES LABELS integration TIMEOUT 120
+                     SKIP_RETURN_CODE 77)
 # The README's quick-start block: every command in it exists with the options it gives, the
 # files it names exist, and its seconds-long commands (`run --check`, `admin add-user`) run as
 # written. The demo run itself is examples.demo_lab_v_mixes (slow).

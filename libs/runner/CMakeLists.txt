@@ -17,7 +17,7 @@ blendsim_test(runner_test LABELS integration
 # jobs (about 40 s in all), like runner_test: integration, not in the sanitizer pass.
 blendsim_test(runner_bulk_kinds_test LABELS integration TIMEOUT 600
   SOURCES tests/ft4_test_kind_test.cc tests/tapped_density_kind_test.cc
-  DEPS blendsim_runner blendsim_spec)
+  DEPS blendsim_runner blendsim_spec blendsim_results)
 
 # The figures of a blending job (content_cu.png, lacey.png, bed_T<i>.png), decoded with libpng:
 # a fresh run and a resumed one on the small drum. Whole jobs, like runner_test: integration.

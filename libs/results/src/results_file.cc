@@ -69,6 +69,57 @@ absl::StatusOr<Hid> CreateGroup(hid_t loc, const std::string& path) {
   return g;
 }
 
+// A group whose links keep their creation order (h5py and the readers list them in it).
+absl::StatusOr<Hid> CreateOrderedGroup(hid_t loc, const std::string& path) {
+  Hid gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  H5Pset_link_creation_order(gcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  Hid g(H5Gcreate2(loc, path.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
+  if (!g.ok()) return H5Error("H5Gcreate", path);
+  return g;
+}
+
+// The names of a group's links: in creation order where the group keeps it, else by name.
+absl::StatusOr<std::vector<std::string>> LinkNames(hid_t group, const std::string& path) {
+  Hid gcpl(H5Gget_create_plist(group), H5Pclose);
+  unsigned order = 0;
+  if (!gcpl.ok() || H5Pget_link_creation_order(gcpl.get(), &order) < 0) {
+    return H5Error("H5Pget_link_creation_order", path);
+  }
+  const H5_index_t index = (order & H5P_CRT_ORDER_INDEXED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
+  H5G_info_t info;
+  if (H5Gget_info(group, &info) < 0) return H5Error("H5Gget_info", path);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t size =
+        H5Lget_name_by_idx(group, ".", index, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (size < 0) return H5Error("H5Lget_name_by_idx", path);
+    std::vector<char> name(static_cast<size_t>(size) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", index, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+    names.emplace_back(name.data());
+  }
+  return names;
+}
+
+bool Exists(hid_t loc, const std::string& path) {
+  return H5Lexists(loc, path.c_str(), H5P_DEFAULT) > 0;
+}
+
+absl::Status DeleteIfExists(hid_t loc, const std::string& path) {
+  if (Exists(loc, path) && H5Ldelete(loc, path.c_str(), H5P_DEFAULT) < 0) {
+    return H5Error("H5Ldelete", path);
+  }
+  return absl::OkStatus();
+}
+
+// A name usable as one HDF5 link: not empty, no '/', not "." or "..".
+absl::Status CheckLinkName(const std::string& name, absl::string_view what) {
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " name '", name, "' must be non-empty without '/'"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<Hid> OpenDataset(hid_t loc, const std::string& path) {
   if (H5Lexists(loc, path.c_str(), H5P_DEFAULT) <= 0) {
     return absl::NotFoundError(absl::StrCat("HDF5: no dataset '", path, "'"));
@@ -474,6 +525,41 @@ absl::StatusOr<std::array<double, 3>> ReadVec3(hid_t loc, const std::string& pat
   return std::array<double, 3>{v[0], v[1], v[2]};
 }
 
+// `rest` (3V, row-major) moved by the pose of each vertex's part (part_of_vertex: V entries,
+// or empty for part 0 throughout): R x + t.
+std::vector<double> Posed(std::span<const double> rest, std::span<const int32_t> part_of_vertex,
+                          std::span<const VesselPose> poses) {
+  std::vector<double> out(rest.size());
+  for (size_t v = 0; 3 * v < rest.size(); ++v) {
+    const VesselPose& p = poses[part_of_vertex.empty() ? 0 : part_of_vertex[v]];
+    for (int i = 0; i < 3; ++i) {
+      out[3 * v + i] = p.rotation[3 * i] * rest[3 * v] + p.rotation[3 * i + 1] * rest[3 * v + 1] +
+                       p.rotation[3 * i + 2] * rest[3 * v + 2] + p.translation_m[i];
+    }
+  }
+  return out;
+}
+
+// Each vertex's part from the triangles using it (a vertex no triangle uses: part 0).
+absl::StatusOr<std::vector<int32_t>> PartOfVertex(size_t vertices,
+                                                  std::span<const int32_t> triangles,
+                                                  std::span<const int32_t> triangle_part) {
+  std::vector<int32_t> part(vertices, -1);
+  for (size_t t = 0; t < triangle_part.size(); ++t) {
+    for (int c = 0; c < 3; ++c) {
+      int32_t& p = part[triangles[3 * t + c]];
+      if (p >= 0 && p != triangle_part[t]) {
+        return absl::InvalidArgumentError(absl::StrCat("vessel vertex ", triangles[3 * t + c],
+                                                       " belongs to parts ", p, " and ",
+                                                       triangle_part[t]));
+      }
+      p = triangle_part[t];
+    }
+  }
+  for (int32_t& p : part) p = std::max(p, 0);
+  return part;
+}
+
 std::string XdmfPathFor(const std::string& h5_path) {
   std::filesystem::path p(h5_path);
   p.replace_extension(".xdmf");
@@ -520,6 +606,21 @@ absl::StatusOr<std::unique_ptr<ResultsWriter>> ResultsWriter::Create(const std::
           absl::StrCat("vessel triangle index ", v, " is outside [0, ", vertices, ")"));
     }
   }
+  const size_t parts = vessel.part_names.size();
+  if (parts == 0 ? !vessel.triangle_part.empty()
+                 : vessel.triangle_part.size() != vessel.triangles.size() / 3) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("vessel triangle_part has ", vessel.triangle_part.size(), " entries for ",
+                     vessel.triangles.size() / 3, " triangles and ", parts, " part names"));
+  }
+  for (int32_t p : vessel.triangle_part) {
+    if (p < 0 || static_cast<size_t>(p) >= parts) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("vessel triangle_part ", p, " is outside [0, ", parts, ")"));
+    }
+  }
+  BLENDSIM_RETURN_IF_ERROR(
+      PartOfVertex(static_cast<size_t>(vertices), vessel.triangles, vessel.triangle_part).status());
   if (options.series_chunk_rows < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("series_chunk_rows must be >= 1, got ", options.series_chunk_rows));
@@ -536,6 +637,7 @@ absl::StatusOr<std::unique_ptr<ResultsWriter>> ResultsWriter::Create(const std::
   writer->xdmf_path_ = XdmfPathFor(h5_path);
   writer->file_ = H5Fcreate(h5_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (writer->file_ < 0) return H5Error("H5Fcreate", h5_path);
+  writer->blend_series_ = options.blend_series;
   writer->n_bins_ = options.n_bins;
   writer->deflate_level_ = options.deflate_level;
   BLENDSIM_RETURN_IF_ERROR(writer->CreateLayout(options));
@@ -571,27 +673,29 @@ absl::Status ResultsWriter::CreateLayout(const WriterOptions& options) {
   const hid_t f = file_;
   BLENDSIM_RETURN_IF_ERROR(WriteFixedStringAttr(f, "format", kFormatName));
   BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<int32_t>(f, "format_version", kFormatVersion));
-  {
-    BLENDSIM_ASSIGN_OR_RETURN(Hid series, CreateGroup(f, "/series"));
-    BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<int32_t>(series.get(), "n_bins", n_bins_));
-  }
   BLENDSIM_ASSIGN_OR_RETURN(Hid snapshots, CreateGroup(f, "/snapshots"));
   std::vector<std::string> names = options.bin_names;
   if (names.empty()) {
     for (int i = 0; i < n_bins_; ++i) names.push_back(absl::StrCat("bin", i));
   }
-  BLENDSIM_RETURN_IF_ERROR(WriteStringDataset(f, "/series/bin_names", names));
-  const int chunk = options.series_chunk_rows;
-  BLENDSIM_RETURN_IF_ERROR(
-      CreateSeriesDataset(f, "/series/index", "1", H5T_NATIVE_INT32, -1, chunk));
-  for (int k = 0; k < 5; ++k) {
-    BLENDSIM_RETURN_IF_ERROR(CreateSeriesDataset(f, kScalarSeries[k], kScalarSeriesUnits[k],
-                                                 H5T_NATIVE_DOUBLE, -1, chunk));
+  if (blend_series_) {
+    {
+      BLENDSIM_ASSIGN_OR_RETURN(Hid series, CreateGroup(f, "/series"));
+      BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<int32_t>(series.get(), "n_bins", n_bins_));
+    }
+    BLENDSIM_RETURN_IF_ERROR(WriteStringDataset(f, "/series/bin_names", names));
+    const int chunk = options.series_chunk_rows;
+    BLENDSIM_RETURN_IF_ERROR(
+        CreateSeriesDataset(f, "/series/index", "1", H5T_NATIVE_INT32, -1, chunk));
+    for (int k = 0; k < 5; ++k) {
+      BLENDSIM_RETURN_IF_ERROR(CreateSeriesDataset(f, kScalarSeries[k], kScalarSeriesUnits[k],
+                                                   H5T_NATIVE_DOUBLE, -1, chunk));
+    }
+    BLENDSIM_RETURN_IF_ERROR(
+        CreateSeriesDataset(f, "/series/bin_content_pct", "%", H5T_NATIVE_DOUBLE, n_bins_, chunk));
+    BLENDSIM_RETURN_IF_ERROR(
+        CreateSeriesDataset(f, "/series/bin_particles", "1", H5T_NATIVE_INT32, n_bins_, chunk));
   }
-  BLENDSIM_RETURN_IF_ERROR(
-      CreateSeriesDataset(f, "/series/bin_content_pct", "%", H5T_NATIVE_DOUBLE, n_bins_, chunk));
-  BLENDSIM_RETURN_IF_ERROR(
-      CreateSeriesDataset(f, "/series/bin_particles", "1", H5T_NATIVE_INT32, n_bins_, chunk));
   if (!options.vessel.triangles.empty()) BLENDSIM_RETURN_IF_ERROR(WriteVessel(options.vessel));
   if (!options.bin_cylinders.empty()) {
     BLENDSIM_RETURN_IF_ERROR(WriteBins(names, options.bin_cylinders));
@@ -614,8 +718,27 @@ absl::Status ResultsWriter::WriteVessel(const VesselRecord& v) {
       WriteDataset<double>(g, "axis_point_m", "m", {3}, std::span(v.axis_point_m), 0));
   BLENDSIM_RETURN_IF_ERROR(
       WriteDataset<double>(g, "axis_direction", "1", {3}, std::span(v.axis_direction), 0));
-  vessel_vertices_ = static_cast<int64_t>(n_vertices);
-  vessel_triangles_ = static_cast<int64_t>(n_triangles);
+  const std::vector<std::string> parts =
+      v.part_names.empty() ? std::vector<std::string>{v.name} : v.part_names;
+  const std::vector<int32_t> triangle_part =
+      v.triangle_part.empty() ? std::vector<int32_t>(n_triangles, 0) : v.triangle_part;
+  BLENDSIM_RETURN_IF_ERROR(WriteStringDataset(g, "part_names", parts));
+  BLENDSIM_RETURN_IF_ERROR(
+      WriteDataset<int32_t>(g, "triangle_part", "1", {n_triangles}, triangle_part, 0));
+  return SetVesselGeometry(v.vertices_m, v.triangles, triangle_part,
+                           static_cast<int>(parts.size()));
+}
+
+absl::Status ResultsWriter::SetVesselGeometry(std::vector<double> vertices_m,
+                                              const std::vector<int32_t>& triangles,
+                                              std::vector<int32_t> triangle_part, int parts) {
+  vessel_vertices_ = static_cast<int64_t>(vertices_m.size() / 3);
+  vessel_triangles_ = static_cast<int64_t>(triangles.size() / 3);
+  BLENDSIM_ASSIGN_OR_RETURN(vessel_part_of_vertex_,
+                            PartOfVertex(vertices_m.size() / 3, triangles, triangle_part));
+  vessel_rest_vertices_m_ = std::move(vertices_m);
+  vessel_part_of_triangle_ = std::move(triangle_part);
+  vessel_parts_ = parts;
   return absl::OkStatus();
 }
 
@@ -648,20 +771,41 @@ absl::Status ResultsWriter::WriteBins(const std::vector<std::string>& names,
       WriteDataset<int32_t>(g, "surface_bin_index", "1", {n_triangles}, surface.bin_index, 0));
   bin_surface_vertices_ = static_cast<int64_t>(n_vertices);
   bin_surface_triangles_ = static_cast<int64_t>(n_triangles);
+  bin_surface_rest_vertices_m_ = surface.vertices_m;
   return absl::OkStatus();
 }
 
 absl::Status ResultsWriter::LoadLayout() {
-  {
-    BLENDSIM_ASSIGN_OR_RETURN(Hid series, OpenGroup(file_, "/series"));
-    BLENDSIM_ASSIGN_OR_RETURN(n_bins_, ReadScalarAttr<int32_t>(series.get(), "n_bins"));
+  blend_series_ = Exists(file_, "/series");
+  if (blend_series_) {
+    {
+      BLENDSIM_ASSIGN_OR_RETURN(Hid series, OpenGroup(file_, "/series"));
+      BLENDSIM_ASSIGN_OR_RETURN(n_bins_, ReadScalarAttr<int32_t>(series.get(), "n_bins"));
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(Hid time, OpenDataset(file_, "/series/time_s"));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<hsize_t> dims, DatasetDims(time.get()));
+    series_rows_ = static_cast<int64_t>(dims.at(0));
   }
-  BLENDSIM_ASSIGN_OR_RETURN(Hid time, OpenDataset(file_, "/series/time_s"));
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<hsize_t> dims, DatasetDims(time.get()));
-  series_rows_ = static_cast<int64_t>(dims.at(0));
-  BLENDSIM_ASSIGN_OR_RETURN(vessel_vertices_, RowsOf(file_, "/vessel/vertices_m"));
-  BLENDSIM_ASSIGN_OR_RETURN(vessel_triangles_, RowsOf(file_, "/vessel/triangles"));
-  BLENDSIM_ASSIGN_OR_RETURN(bin_surface_vertices_, RowsOf(file_, "/bins/surface_vertices_m"));
+  if (Exists(file_, "/vessel")) {
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> vertices,
+                              ReadDataset<double>(file_, "/vessel/vertices_m", 2));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<int32_t> triangles,
+                              ReadDataset<int32_t>(file_, "/vessel/triangles", 2));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<int32_t> triangle_part,
+                              ReadDataset<int32_t>(file_, "/vessel/triangle_part", 1));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::string> parts,
+                              ReadStringDataset(file_, "/vessel/part_names"));
+    if (triangle_part.size() != triangles.size() / 3) {
+      return absl::DataLossError("HDF5: /vessel/triangle_part length differs from triangles");
+    }
+    BLENDSIM_RETURN_IF_ERROR(SetVesselGeometry(
+        std::move(vertices), triangles, std::move(triangle_part), static_cast<int>(parts.size())));
+  }
+  if (Exists(file_, "/bins/surface_vertices_m")) {
+    BLENDSIM_ASSIGN_OR_RETURN(bin_surface_rest_vertices_m_,
+                              ReadDataset<double>(file_, "/bins/surface_vertices_m", 2));
+  }
+  bin_surface_vertices_ = static_cast<int64_t>(bin_surface_rest_vertices_m_.size() / 3);
   BLENDSIM_ASSIGN_OR_RETURN(bin_surface_triangles_, RowsOf(file_, "/bins/surface_triangles"));
   BLENDSIM_ASSIGN_OR_RETURN(snapshots_, ListSnapshotsIn(file_));
   // Snapshots keep the deflate setting of the first one, if any.
@@ -737,6 +881,7 @@ absl::Status ResultsWriter::WriteRunMetadata(const RunMetadata& m) {
 
 absl::Status ResultsWriter::AppendSeriesRow(const SeriesRow& row) {
   if (file_ < 0) return absl::FailedPreconditionError("results file is closed");
+  if (!blend_series_) return absl::FailedPreconditionError("the results file has no blend series");
   if (static_cast<int>(row.bin_content_pct.size()) != n_bins_ ||
       static_cast<int>(row.bin_particles.size()) != n_bins_) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -776,6 +921,12 @@ absl::Status ResultsWriter::AppendSnapshot(const SnapshotView& s) {
                      ", material_index ", s.material_index.size(), ", velocities ",
                      s.velocities_m_s.size(), " (expected 3N, N, N, 3N)"));
   }
+  const size_t parts = static_cast<size_t>(vessel_parts_);
+  if (!s.vessel_poses.empty() && s.vessel_poses.size() != parts) {
+    return absl::InvalidArgumentError(absl::StrCat("snapshot has ", s.vessel_poses.size(),
+                                                   " vessel poses; the file's vessel has ", parts,
+                                                   " parts"));
+  }
   SnapshotInfo info;
   info.index = snapshots_.empty() ? 0 : snapshots_.back().index + 1;
   info.time_s = s.time_s;
@@ -792,21 +943,117 @@ absl::Status ResultsWriter::AppendSnapshot(const SnapshotView& s) {
       WriteDataset<int32_t>(g.get(), "material_index", "1", {n}, s.material_index, z));
   BLENDSIM_RETURN_IF_ERROR(
       WriteDataset<double>(g.get(), "velocities_m_s", "m/s", {n, 3}, s.velocities_m_s, z));
+  if (parts > 0) {
+    const std::vector<VesselPose> poses =
+        s.vessel_poses.empty()
+            ? std::vector<VesselPose>(parts)
+            : std::vector<VesselPose>(s.vessel_poses.begin(), s.vessel_poses.end());
+    std::vector<double> rotation, translation, angle;
+    for (const VesselPose& p : poses) {
+      rotation.insert(rotation.end(), p.rotation.begin(), p.rotation.end());
+      translation.insert(translation.end(), p.translation_m.begin(), p.translation_m.end());
+      angle.push_back(p.angle_rad);
+    }
+    BLENDSIM_RETURN_IF_ERROR(
+        WriteDataset<double>(g.get(), "vessel_rotation", "1", {parts, 3, 3}, rotation, 0));
+    BLENDSIM_RETURN_IF_ERROR(
+        WriteDataset<double>(g.get(), "vessel_translation_m", "m", {parts, 3}, translation, 0));
+    BLENDSIM_RETURN_IF_ERROR(
+        WriteDataset<double>(g.get(), "vessel_angle_rad", "rad", {parts}, angle, 0));
+    const std::vector<double> vertices =
+        Posed(vessel_rest_vertices_m_, vessel_part_of_vertex_, poses);
+    BLENDSIM_RETURN_IF_ERROR(WriteDataset<double>(g.get(), "vessel_vertices_m", "m",
+                                                  {vertices.size() / 3, 3}, vertices, 0));
+    if (!bin_surface_rest_vertices_m_.empty()) {  // fixed in part 0's frame
+      const std::vector<double> bins = Posed(bin_surface_rest_vertices_m_, {}, poses);
+      BLENDSIM_RETURN_IF_ERROR(WriteDataset<double>(g.get(), "bin_surface_vertices_m", "m",
+                                                    {bins.size() / 3, 3}, bins, 0));
+    }
+  }
   snapshots_.push_back(std::move(info));
+  return absl::OkStatus();
+}
+
+absl::Status ResultsWriter::WriteMeasurements(std::span<const MeasurementRecord> measurements) {
+  if (file_ < 0) return absl::FailedPreconditionError("results file is closed");
+  for (size_t i = 0; i < measurements.size(); ++i) {
+    const MeasurementRecord& m = measurements[i];
+    BLENDSIM_RETURN_IF_ERROR(CheckLinkName(m.name, "measurement"));
+    for (size_t j = 0; j < i; ++j) {
+      if (measurements[j].name == m.name) {
+        return absl::InvalidArgumentError(absl::StrCat("measurement '", m.name, "' given twice"));
+      }
+    }
+    if (!m.sample_times_s.empty() && m.sample_times_s.size() != m.samples.size()) {
+      return absl::InvalidArgumentError(absl::StrCat("measurement '", m.name, "' has ",
+                                                     m.samples.size(), " samples and ",
+                                                     m.sample_times_s.size(), " sample times"));
+    }
+  }
+  BLENDSIM_RETURN_IF_ERROR(DeleteIfExists(file_, "/measurements"));
+  BLENDSIM_ASSIGN_OR_RETURN(Hid group, CreateOrderedGroup(file_, "/measurements"));
+  for (const MeasurementRecord& m : measurements) {
+    BLENDSIM_ASSIGN_OR_RETURN(Hid g, CreateOrderedGroup(group.get(), m.name));
+    BLENDSIM_RETURN_IF_ERROR(WriteStringAttr(g.get(), "units", m.units));
+    BLENDSIM_RETURN_IF_ERROR(WriteStringAttr(g.get(), "description", m.description));
+    BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<double>(g.get(), "mean", m.mean));
+    BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<double>(g.get(), "sd", m.sd));
+    BLENDSIM_RETURN_IF_ERROR(WriteDataset<double>(g.get(), "samples", m.units.c_str(),
+                                                  {m.samples.size()}, m.samples, 0));
+    BLENDSIM_RETURN_IF_ERROR(WriteDataset<double>(g.get(), "sample_times_s", "s",
+                                                  {m.sample_times_s.size()}, m.sample_times_s, 0));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ResultsWriter::WriteNamedSeries(const NamedSeries& series) {
+  if (file_ < 0) return absl::FailedPreconditionError("results file is closed");
+  BLENDSIM_RETURN_IF_ERROR(CheckLinkName(series.name, "series"));
+  for (size_t c = 0; c < series.columns.size(); ++c) {
+    const SeriesColumn& column = series.columns[c];
+    BLENDSIM_RETURN_IF_ERROR(
+        CheckLinkName(column.name, absl::StrCat("series '", series.name, "' column")));
+    for (size_t d = 0; d < c; ++d) {
+      if (series.columns[d].name == column.name) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("series '", series.name, "' has column '", column.name, "' twice"));
+      }
+    }
+    if (column.values.size() != series.columns[0].values.size()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "series '", series.name, "' column '", column.name, "' has ", column.values.size(),
+          " values, column '", series.columns[0].name, "' has ", series.columns[0].values.size()));
+    }
+  }
+  if (!Exists(file_, "/kind_series")) {
+    BLENDSIM_RETURN_IF_ERROR(CreateOrderedGroup(file_, "/kind_series").status());
+  }
+  const std::string path = "/kind_series/" + series.name;
+  BLENDSIM_RETURN_IF_ERROR(DeleteIfExists(file_, path));
+  BLENDSIM_ASSIGN_OR_RETURN(Hid g, CreateOrderedGroup(file_, path));
+  BLENDSIM_RETURN_IF_ERROR(WriteStringAttr(g.get(), "description", series.description));
+  for (const SeriesColumn& column : series.columns) {
+    BLENDSIM_RETURN_IF_ERROR(WriteDataset<double>(g.get(), column.name, column.units.c_str(),
+                                                  {column.values.size()}, column.values, 0));
+  }
   return absl::OkStatus();
 }
 
 absl::Status ResultsWriter::TruncateAfter(double time_s) {
   if (file_ < 0) return absl::FailedPreconditionError("results file is closed");
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> times,
-                            ReadDataset<double>(file_, "/series/time_s", 1));
-  hsize_t keep = 0;
-  while (keep < times.size() && times[keep] <= time_s) ++keep;
-  BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/index", keep));
-  for (const char* path : kScalarSeries) BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, path, keep));
-  BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/bin_content_pct", keep));
-  BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/bin_particles", keep));
-  series_rows_ = static_cast<int64_t>(keep);
+  if (blend_series_) {
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> times,
+                              ReadDataset<double>(file_, "/series/time_s", 1));
+    hsize_t keep = 0;
+    while (keep < times.size() && times[keep] <= time_s) ++keep;
+    BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/index", keep));
+    for (const char* path : kScalarSeries) {
+      BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, path, keep));
+    }
+    BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/bin_content_pct", keep));
+    BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/bin_particles", keep));
+    series_rows_ = static_cast<int64_t>(keep);
+  }
   std::vector<SnapshotInfo> kept;
   for (SnapshotInfo& s : snapshots_) {
     if (s.time_s > time_s) {
@@ -828,6 +1075,7 @@ absl::Status ResultsWriter::Flush() {
   contents.vessel_triangles = vessel_triangles_;
   contents.bin_surface_vertices = bin_surface_vertices_;
   contents.bin_surface_triangles = bin_surface_triangles_;
+  contents.posed = vessel_parts_ > 0;
   const std::string text = BuildXdmf(std::filesystem::path(h5_path_).filename().string(), contents);
   const std::string tmp = xdmf_path_ + ".tmp";
   {
@@ -905,12 +1153,14 @@ absl::StatusOr<RunMetadata> ReadRunMetadata(const std::string& h5_path) {
 
 absl::StatusOr<std::vector<std::string>> ReadBinNames(const std::string& h5_path) {
   BLENDSIM_ASSIGN_OR_RETURN(ReadOnlyFile file, OpenReadOnly(h5_path));
+  if (!Exists(file.get(), "/series")) return std::vector<std::string>{};
   return ReadStringDataset(file.get(), "/series/bin_names");
 }
 
 absl::StatusOr<std::vector<SeriesRow>> ReadSeries(const std::string& h5_path) {
   BLENDSIM_ASSIGN_OR_RETURN(ReadOnlyFile file, OpenReadOnly(h5_path));
   const hid_t f = file.get();
+  if (!Exists(f, "/series")) return std::vector<SeriesRow>{};
   BLENDSIM_ASSIGN_OR_RETURN(std::vector<int32_t> index,
                             ReadDataset<int32_t>(f, "/series/index", 1));
   std::vector<std::vector<double>> scalars;
@@ -945,6 +1195,53 @@ absl::StatusOr<std::vector<SeriesRow>> ReadSeries(const std::string& h5_path) {
   return rows;
 }
 
+absl::StatusOr<std::vector<MeasurementRecord>> ReadMeasurements(const std::string& h5_path) {
+  BLENDSIM_ASSIGN_OR_RETURN(ReadOnlyFile file, OpenReadOnly(h5_path));
+  std::vector<MeasurementRecord> out;
+  if (!Exists(file.get(), "/measurements")) return out;
+  BLENDSIM_ASSIGN_OR_RETURN(Hid group, OpenGroup(file.get(), "/measurements"));
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::string> names,
+                            LinkNames(group.get(), "/measurements"));
+  for (const std::string& name : names) {
+    BLENDSIM_ASSIGN_OR_RETURN(Hid g, OpenGroup(group.get(), name));
+    MeasurementRecord m;
+    m.name = name;
+    BLENDSIM_ASSIGN_OR_RETURN(m.units, ReadStringAttr(g.get(), "units"));
+    BLENDSIM_ASSIGN_OR_RETURN(m.description, ReadStringAttr(g.get(), "description"));
+    BLENDSIM_ASSIGN_OR_RETURN(m.mean, ReadScalarAttr<double>(g.get(), "mean"));
+    BLENDSIM_ASSIGN_OR_RETURN(m.sd, ReadScalarAttr<double>(g.get(), "sd"));
+    BLENDSIM_ASSIGN_OR_RETURN(m.samples, ReadDataset<double>(g.get(), "samples", 1));
+    BLENDSIM_ASSIGN_OR_RETURN(m.sample_times_s, ReadDataset<double>(g.get(), "sample_times_s", 1));
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<NamedSeries>> ReadNamedSeries(const std::string& h5_path) {
+  BLENDSIM_ASSIGN_OR_RETURN(ReadOnlyFile file, OpenReadOnly(h5_path));
+  std::vector<NamedSeries> out;
+  if (!Exists(file.get(), "/kind_series")) return out;
+  BLENDSIM_ASSIGN_OR_RETURN(Hid group, OpenGroup(file.get(), "/kind_series"));
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::string> names, LinkNames(group.get(), "/kind_series"));
+  for (const std::string& name : names) {
+    BLENDSIM_ASSIGN_OR_RETURN(Hid g, OpenGroup(group.get(), name));
+    NamedSeries series;
+    series.name = name;
+    BLENDSIM_ASSIGN_OR_RETURN(series.description, ReadStringAttr(g.get(), "description"));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::string> columns, LinkNames(g.get(), name));
+    for (const std::string& column : columns) {
+      SeriesColumn c;
+      c.name = column;
+      BLENDSIM_ASSIGN_OR_RETURN(Hid d, OpenDataset(g.get(), column));
+      BLENDSIM_ASSIGN_OR_RETURN(c.units, ReadStringAttr(d.get(), "units"));
+      BLENDSIM_ASSIGN_OR_RETURN(c.values, ReadDataset<double>(g.get(), column, 1));
+      series.columns.push_back(std::move(c));
+    }
+    out.push_back(std::move(series));
+  }
+  return out;
+}
+
 absl::StatusOr<std::vector<SnapshotInfo>> ListSnapshots(const std::string& h5_path) {
   BLENDSIM_ASSIGN_OR_RETURN(ReadOnlyFile file, OpenReadOnly(h5_path));
   return ListSnapshotsIn(file.get());
@@ -964,6 +1261,25 @@ absl::StatusOr<Snapshot> ReadSnapshot(const std::string& h5_path, int32_t index)
   BLENDSIM_ASSIGN_OR_RETURN(s.radii_m, ReadDataset<double>(g.get(), "radii_m", 1));
   BLENDSIM_ASSIGN_OR_RETURN(s.material_index, ReadDataset<int32_t>(g.get(), "material_index", 1));
   BLENDSIM_ASSIGN_OR_RETURN(s.velocities_m_s, ReadDataset<double>(g.get(), "velocities_m_s", 2));
+  if (Exists(g.get(), "vessel_rotation")) {
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> rotation,
+                              ReadDataset<double>(g.get(), "vessel_rotation", 3));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> translation,
+                              ReadDataset<double>(g.get(), "vessel_translation_m", 2));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> angle,
+                              ReadDataset<double>(g.get(), "vessel_angle_rad", 1));
+    if (rotation.size() != 9 * angle.size() || translation.size() != 3 * angle.size()) {
+      return absl::DataLossError(absl::StrCat("HDF5: snapshot ", group, " poses disagree"));
+    }
+    s.vessel_poses.resize(angle.size());
+    for (size_t p = 0; p < angle.size(); ++p) {
+      std::copy_n(rotation.begin() + 9 * p, 9, s.vessel_poses[p].rotation.begin());
+      std::copy_n(translation.begin() + 3 * p, 3, s.vessel_poses[p].translation_m.begin());
+      s.vessel_poses[p].angle_rad = angle[p];
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(s.vessel_vertices_m,
+                              ReadDataset<double>(g.get(), "vessel_vertices_m", 2));
+  }
   const size_t n = s.radii_m.size();
   if (s.positions_m.size() != 3 * n || s.material_index.size() != n ||
       s.velocities_m_s.size() != 3 * n) {
@@ -986,6 +1302,10 @@ absl::StatusOr<VesselRecord> ReadVessel(const std::string& h5_path) {
   BLENDSIM_ASSIGN_OR_RETURN(v.triangles, ReadDataset<int32_t>(g, "triangles", 2));
   BLENDSIM_ASSIGN_OR_RETURN(v.axis_point_m, ReadVec3(g, "axis_point_m"));
   BLENDSIM_ASSIGN_OR_RETURN(v.axis_direction, ReadVec3(g, "axis_direction"));
+  if (file.version >= 3) {
+    BLENDSIM_ASSIGN_OR_RETURN(v.part_names, ReadStringDataset(g, "part_names"));
+    BLENDSIM_ASSIGN_OR_RETURN(v.triangle_part, ReadDataset<int32_t>(g, "triangle_part", 1));
+  }
   return v;
 }
 

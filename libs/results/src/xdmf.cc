@@ -1,7 +1,8 @@
 // XDMF 3 text for the particle snapshots: one Uniform grid per snapshot (Polyvertex topology,
 // XYZ geometry, node-centred attributes) in a temporal collection, and the vessel's and the
-// sampling bins' surfaces as static Triangle grids. Heavy data stays in HDF5. Also the
-// tessellation of the bins' cylinders those surfaces are made of.
+// sampling bins' surfaces as Triangle grids, in each snapshot's vessel pose (temporal
+// collections) or at rest (static grids). Heavy data stays in HDF5. Also the tessellation of
+// the bins' cylinders those surfaces are made of.
 #include <charconv>
 #include <cmath>
 #include <numbers>
@@ -60,17 +61,49 @@ Vec Normalized(const Vec& a) {
   return n > 0 ? Vec{a[0] / n, a[1] / n, a[2] / n} : Vec{0, 0, 1};
 }
 
-// A static surface grid of triangles: geometry from `<group>/<vertices>`, topology from
-// `<group>/<triangles>`.
-std::string TriangleGrid(const std::string& file, const char* name, const std::string& vertices,
-                         const std::string& triangles, int64_t n_vertices, int64_t n_triangles) {
+// A surface grid of triangles, open (the caller adds attributes and closes it): geometry from
+// the dataset `vertices`, topology from `triangles`, a <Time> when time_s is given.
+std::string TriangleGrid(const std::string& file, const std::string& name,
+                         const std::string& vertices, const std::string& triangles,
+                         int64_t n_vertices, int64_t n_triangles,
+                         const std::string* time_s = nullptr) {
   return absl::StrCat("    <Grid Name=\"", name, "\" GridType=\"Uniform\">\n",
+                      time_s ? absl::StrCat("      <Time Value=\"", *time_s, "\"/>\n") : "",
                       "      <Topology TopologyType=\"Triangle\" NumberOfElements=\"", n_triangles,
                       "\">\n",
                       DataItem(absl::StrCat(n_triangles, " 3"), "Int", 4, file + ":" + triangles),
                       "      </Topology>\n", "      <Geometry GeometryType=\"XYZ\">\n",
                       DataItem(absl::StrCat(n_vertices, " 3"), "Float", 8, file + ":" + vertices),
                       "      </Geometry>\n");
+}
+
+std::string CellAttribute(const std::string& file, const char* name, int64_t cells,
+                          const char* dataset) {
+  return absl::StrCat(
+      "      <Attribute Name=\"", name, "\" AttributeType=\"Scalar\" Center=\"Cell\">\n",
+      DataItem(absl::StrCat(cells), "Int", 4, file + ":" + dataset), "      </Attribute>\n");
+}
+
+// The surface `name` at rest (a static grid) or, posed, a temporal collection of one grid per
+// snapshot whose geometry is the snapshot's `posed_vertices` dataset.
+std::string Surface(const std::string& file, const XdmfContents& contents, const char* name,
+                    const char* rest_vertices, const char* posed_vertices, const char* triangles,
+                    int64_t n_vertices, int64_t n_triangles, const std::string& attributes) {
+  if (!contents.posed || contents.snapshots.empty()) {
+    return absl::StrCat(TriangleGrid(file, name, rest_vertices, triangles, n_vertices, n_triangles),
+                        attributes, "    </Grid>\n");
+  }
+  std::string out = absl::StrCat("    <Grid Name=\"", name,
+                                 "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+  for (const SnapshotInfo& s : contents.snapshots) {
+    const std::string time = Shortest(s.time_s);
+    absl::StrAppend(&out,
+                    TriangleGrid(file, absl::StrCat(name, "_", s.index),
+                                 absl::StrCat(s.group, "/", posed_vertices), triangles, n_vertices,
+                                 n_triangles, &time),
+                    attributes, "    </Grid>\n");
+  }
+  return out + "    </Grid>\n";
 }
 
 }  // namespace
@@ -149,19 +182,21 @@ std::string BuildXdmf(const std::string& h5_file_name, const XdmfContents& conte
   }
   out += "    </Grid>\n";
   if (contents.vessel_triangles > 0) {
-    out += TriangleGrid(file, "vessel", "/vessel/vertices_m", "/vessel/triangles",
-                        contents.vessel_vertices, contents.vessel_triangles);
-    out += "    </Grid>\n";
+    out += Surface(file, contents, "vessel", "/vessel/vertices_m", "vessel_vertices_m",
+                   "/vessel/triangles", contents.vessel_vertices, contents.vessel_triangles,
+                   contents.posed ? CellAttribute(file, "part", contents.vessel_triangles,
+                                                  "/vessel/triangle_part")
+                                  : "");
   }
   if (contents.bin_surface_triangles > 0) {
-    out += TriangleGrid(file, "bins", "/bins/surface_vertices_m", "/bins/surface_triangles",
-                        contents.bin_surface_vertices, contents.bin_surface_triangles);
-    absl::StrAppend(&out,
-                    "      <Attribute Name=\"bin_index\" AttributeType=\"Scalar\" "
-                    "Center=\"Cell\">\n",
-                    DataItem(absl::StrCat(contents.bin_surface_triangles), "Int", 4,
-                             file + ":/bins/surface_bin_index"),
-                    "      </Attribute>\n", "    </Grid>\n");
+    // Posed with the vessel's part 0 only where the file has a vessel.
+    XdmfContents bins = contents;
+    bins.posed = contents.posed && contents.vessel_triangles > 0;
+    out += Surface(file, bins, "bins", "/bins/surface_vertices_m", "bin_surface_vertices_m",
+                   "/bins/surface_triangles", contents.bin_surface_vertices,
+                   contents.bin_surface_triangles,
+                   CellAttribute(file, "bin_index", contents.bin_surface_triangles,
+                                 "/bins/surface_bin_index"));
   }
   out +=
       "  </Domain>\n"

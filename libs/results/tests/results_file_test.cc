@@ -122,6 +122,12 @@ void WriteFullFile(const std::string& path) {
   const SnapshotData s = MakeSnapshot(0.0, 4);
   ASSERT_TRUE((*w)->AppendSnapshot(s.View()).ok());
   ASSERT_TRUE((*w)->WriteRunMetadata(Metadata()).ok());
+  const MeasurementRecord angle = {"angle", "deg", "an angle", 30, 1, {29, 31}, {0.5, 1.0}};
+  ASSERT_TRUE((*w)->WriteMeasurements(std::span(&angle, 1)).ok());
+  ASSERT_TRUE(
+      (*w)->WriteNamedSeries(
+              {"trace", "a trace", {{"time_s", "s", {0, 1}}, {"torque_n_m", "N.m", {2, 3}}}})
+          .ok());
   ASSERT_TRUE((*w)->Close().ok());
 }
 
@@ -246,7 +252,15 @@ TEST_F(ResultsFile, XdmfReferencesExistingDatasetsWithMatchingDimensions) {
   EXPECT_THAT(xdmf, HasSubstr("CollectionType=\"Temporal\""));
   EXPECT_THAT(xdmf, HasSubstr("TopologyType=\"Polyvertex\" NumberOfElements=\"9\""));
   EXPECT_THAT(xdmf, HasSubstr("<Time Value=\"0.25\"/>"));
-  EXPECT_THAT(xdmf, HasSubstr("<Grid Name=\"vessel\" GridType=\"Uniform\">"));
+  // The vessel and the bins in each snapshot's pose: temporal collections beside the particles.
+  EXPECT_THAT(xdmf, HasSubstr("<Grid Name=\"vessel\" GridType=\"Collection\" "
+                              "CollectionType=\"Temporal\">"));
+  EXPECT_THAT(xdmf, HasSubstr("<Grid Name=\"vessel_1\" GridType=\"Uniform\">\n"
+                              "      <Time Value=\"0.25\"/>"));
+  EXPECT_THAT(xdmf, HasSubstr("results.h5:/snapshots/000001/vessel_vertices_m"));
+  EXPECT_THAT(xdmf, HasSubstr("<Grid Name=\"bins_1\" GridType=\"Uniform\">\n"
+                              "      <Time Value=\"0.25\"/>"));
+  EXPECT_THAT(xdmf, HasSubstr("results.h5:/snapshots/000001/bin_surface_vertices_m"));
   EXPECT_THAT(xdmf, HasSubstr("TopologyType=\"Triangle\" NumberOfElements=\"4\""));
   // Two bins of 24 facets: 4 triangles per facet (side 2, caps 1 + 1).
   EXPECT_THAT(xdmf, HasSubstr("TopologyType=\"Triangle\" NumberOfElements=\"192\""));
@@ -282,9 +296,9 @@ TEST_F(ResultsFile, XdmfReferencesExistingDatasetsWithMatchingDimensions) {
     ++checked;
   }
   H5Fclose(file);
-  // Positions, radii, material, velocities per snapshot; the vessel's vertices and triangles;
-  // the bins' surface vertices, triangles and bin index.
-  EXPECT_EQ(checked, 2 * 4 + 2 + 3);
+  // Per snapshot: positions, radii, material, velocities; the vessel's posed vertices, its
+  // triangles and their parts; the bins' posed surface vertices, triangles and bin index.
+  EXPECT_EQ(checked, 2 * (4 + 3 + 3));
 }
 
 TEST_F(ResultsFile, ReopenAppendsAndTruncateAfterDropsLaterRowsAndSnapshots) {
@@ -412,7 +426,7 @@ TEST_F(ResultsFile, EveryDatasetHasUnitsAndEveryStringIsVariableLength) {
   ASSERT_GE(H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, VisitObject, &v), 0);
   H5Fclose(file);
   EXPECT_THAT(v.problems, IsEmpty());
-  EXPECT_EQ(v.datasets.size(), 33u);  // a layout change shows here first: update docs/results.md
+  EXPECT_EQ(v.datasets.size(), 44u);  // a layout change shows here first: update docs/results.md
   EXPECT_EQ(v.units["/series/time_s"], "s");
   EXPECT_EQ(v.units["/series/cu_pct"], "%");
   EXPECT_EQ(v.units["/series/bin_particles"], "1");
@@ -424,6 +438,12 @@ TEST_F(ResultsFile, EveryDatasetHasUnitsAndEveryStringIsVariableLength) {
   EXPECT_EQ(v.units["/run/components/actual_mass_fraction_pct"], "%");
   EXPECT_EQ(v.units["/run/spec"], "");
   EXPECT_EQ(v.units["/series/bin_names"], "");
+  EXPECT_EQ(v.units["/snapshots/000000/vessel_vertices_m"], "m");
+  EXPECT_EQ(v.units["/snapshots/000000/vessel_angle_rad"], "rad");
+  EXPECT_EQ(v.units["/snapshots/000000/vessel_rotation"], "1");
+  EXPECT_EQ(v.units["/measurements/angle/samples"], "deg");
+  EXPECT_EQ(v.units["/measurements/angle/sample_times_s"], "s");
+  EXPECT_EQ(v.units["/kind_series/trace/torque_n_m"], "N.m");
 }
 
 TEST_F(ResultsFile, StoresTheVesselMeshAndTheBinsAsGiven) {
@@ -591,6 +611,288 @@ TEST_F(ResultsFile, ReadsAFileOfFormatVersion1) {
 
   // Appending to it would mix two layouts: refused, so a resumed run rewrites the file.
   const std::string copy = TempPath("format_v1.h5");
+  std::filesystem::copy_file(fixture, copy);
+  EXPECT_EQ(ResultsWriter::Open(copy).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+// Rotation by `angle` about the unit axis `a` (Rodrigues), row-major.
+std::array<double, 9> AxisRotation(const std::array<double, 3>& a, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle), k = 1 - c;
+  return {c + a[0] * a[0] * k,        a[0] * a[1] * k - a[2] * s, a[0] * a[2] * k + a[1] * s,
+          a[1] * a[0] * k + a[2] * s, c + a[1] * a[1] * k,        a[1] * a[2] * k - a[0] * s,
+          a[2] * a[0] * k - a[1] * s, a[2] * a[1] * k + a[0] * s, c + a[2] * a[2] * k};
+}
+
+// A pose turning about the line p + s a by `angle`: x -> R (x - p) + p.
+VesselPose TurnAbout(const std::array<double, 3>& p, const std::array<double, 3>& a, double angle) {
+  VesselPose pose;
+  pose.rotation = AxisRotation(a, angle);
+  for (int i = 0; i < 3; ++i) {
+    pose.translation_m[i] = p[i];
+    for (int j = 0; j < 3; ++j) pose.translation_m[i] -= pose.rotation[3 * i + j] * p[j];
+  }
+  pose.angle_rad = angle;
+  return pose;
+}
+
+// The vessel's vertices of a snapshot are its rest vertices turned about its axis by the
+// snapshot's angle: vertex (0.1, 0, 0) of the tetrahedron turned by 90 degrees about the x axis
+// through (0.025, 0.025, 0.025) stays, (0, 0.1, 0) goes to (0, 0.05, 0.1); with two parts each
+// moves with its own pose; a resumed file goes on posing them; ReadSnapshot gives them back.
+TEST_F(ResultsFile, SnapshotVesselVerticesAreTheRestVerticesInTheSnapshotsPose) {
+  const std::string path = TempPath("posed.h5");
+  const VesselRecord rest = Tetrahedron();
+  const double quarter = std::numbers::pi / 2;
+  {
+    WriterOptions options;
+    options.n_bins = 2;
+    options.bin_cylinders = TwoBins();
+    options.vessel = rest;
+    auto w = ResultsWriter::Create(path, options);
+    ASSERT_TRUE(w.ok()) << w.status();
+    const SnapshotData s = MakeSnapshot(0.0, 3);
+    ASSERT_TRUE((*w)->AppendSnapshot(s.View()).ok());  // no poses: at rest
+    SnapshotView turned = s.View();
+    turned.time_s = 0.5;
+    const VesselPose pose = TurnAbout(rest.axis_point_m, rest.axis_direction, quarter);
+    turned.vessel_poses = std::span(&pose, 1);
+    ASSERT_TRUE((*w)->AppendSnapshot(turned).ok());
+    const VesselPose two[2] = {pose, pose};
+    turned.vessel_poses = two;
+    EXPECT_EQ((*w)->AppendSnapshot(turned).code(), absl::StatusCode::kInvalidArgument);
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  auto at_rest = ReadSnapshot(path, 0);
+  ASSERT_TRUE(at_rest.ok()) << at_rest.status();
+  EXPECT_EQ(at_rest->vessel_vertices_m, rest.vertices_m);
+  ASSERT_EQ(at_rest->vessel_poses.size(), 1u);
+  EXPECT_EQ(at_rest->vessel_poses[0].angle_rad, 0.0);
+  auto turned = ReadSnapshot(path, 1);
+  ASSERT_TRUE(turned.ok()) << turned.status();
+  ASSERT_EQ(turned->vessel_vertices_m.size(), 12u);
+  // (0, 0, 0), (0.1, 0, 0), (0, 0.1, 0), (0, 0, 0.1) turned:
+  const std::vector<double> want = {0, 0.05, 0, 0.1, 0.05, 0, 0, 0.05, 0.1, 0, -0.05, 0};
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_NEAR(turned->vessel_vertices_m[i], want[i], 1e-15) << i;
+  }
+  ASSERT_EQ(turned->vessel_poses.size(), 1u);
+  EXPECT_EQ(turned->vessel_poses[0].angle_rad, quarter);
+  EXPECT_EQ(turned->vessel_poses[0].rotation, AxisRotation(rest.axis_direction, quarter));
+
+  // Reopened, the writer poses the vessel and the bins of the next snapshot the same way.
+  {
+    auto w = ResultsWriter::Open(path);
+    ASSERT_TRUE(w.ok()) << w.status();
+    EXPECT_EQ((*w)->vessel_parts(), 1);
+    SnapshotData s = MakeSnapshot(1.0, 2);
+    SnapshotView view = s.View();
+    const VesselPose pose = TurnAbout(rest.axis_point_m, rest.axis_direction, -quarter);
+    view.vessel_poses = std::span(&pose, 1);
+    ASSERT_TRUE((*w)->AppendSnapshot(view).ok());
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  auto back = ReadSnapshot(path, 2);
+  ASSERT_TRUE(back.ok()) << back.status();
+  // (0, 0.1, 0) turned by -90 degrees: (0, 0, -0.05).
+  EXPECT_NEAR(back->vessel_vertices_m[7], 0.0, 1e-15);
+  EXPECT_NEAR(back->vessel_vertices_m[8], -0.05, 1e-15);
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  std::vector<double> bins(3 * (2 * (2 * 24 + 2)));
+  hid_t d = H5Dopen2(file, "/snapshots/000002/bin_surface_vertices_m", H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  ASSERT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, bins.data()), 0);
+  H5Dclose(d);
+  H5Fclose(file);
+  const BinSurface surface = TessellateBins(TwoBins(), 24);
+  ASSERT_EQ(surface.vertices_m.size(), bins.size());
+  for (size_t v = 0; 3 * v < bins.size(); ++v) {  // x stays, (y, z) -> (p + R (y - p, z - p))
+    const double y = surface.vertices_m[3 * v + 1] - 0.025,
+                 z = surface.vertices_m[3 * v + 2] - 0.025;
+    EXPECT_NEAR(bins[3 * v], surface.vertices_m[3 * v], 1e-15);
+    EXPECT_NEAR(bins[3 * v + 1], 0.025 + z, 1e-15);
+    EXPECT_NEAR(bins[3 * v + 2], 0.025 - y, 1e-15);
+  }
+}
+
+// Two parts (the mesh walls of a simulation job), each moved by its own pose; the XDMF colours
+// the triangles by part. A vertex shared by two parts is refused.
+TEST_F(ResultsFile, EachVesselPartMovesWithItsOwnPose) {
+  const std::string path = TempPath("parts.h5");
+  WriterOptions options;
+  options.blend_series = false;
+  options.vessel.name = "walls";
+  options.vessel.vertices_m = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 2, 1, 0, 2, 0, 1, 2};
+  options.vessel.triangles = {0, 1, 2, 3, 4, 5};
+  options.vessel.part_names = {"floor", "lid"};
+  options.vessel.triangle_part = {0, 1};
+  {
+    auto w = ResultsWriter::Create(path, options);
+    ASSERT_TRUE(w.ok()) << w.status();
+    EXPECT_EQ((*w)->vessel_parts(), 2);
+    VesselPose poses[2];
+    poses[1].translation_m = {0, 0, 0.5};
+    const SnapshotData s = MakeSnapshot(0.1, 1);
+    SnapshotView view = s.View();
+    view.vessel_poses = poses;
+    ASSERT_TRUE((*w)->AppendSnapshot(view).ok());
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  auto snap = ReadSnapshot(path, 0);
+  ASSERT_TRUE(snap.ok()) << snap.status();
+  EXPECT_THAT(snap->vessel_vertices_m,
+              ElementsAre(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 2.5, 1, 0, 2.5, 0, 1, 2.5));
+  auto vessel = ReadVessel(path);
+  ASSERT_TRUE(vessel.ok()) << vessel.status();
+  EXPECT_THAT(vessel->part_names, ElementsAre("floor", "lid"));
+  EXPECT_THAT(vessel->triangle_part, ElementsAre(0, 1));
+  std::ifstream in(TempPath("parts.xdmf"));
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_THAT(text.str(), HasSubstr("<Attribute Name=\"part\" AttributeType=\"Scalar\" "
+                                    "Center=\"Cell\">"));
+  EXPECT_THAT(text.str(), HasSubstr("parts.h5:/snapshots/000000/vessel_vertices_m"));
+
+  WriterOptions shared = options;
+  shared.vessel.triangles = {0, 1, 2, 2, 4, 5};
+  auto refused = ResultsWriter::Create(TempPath("shared.h5"), shared);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(refused.status().message(), HasSubstr("vessel vertex 2 belongs to parts 0 and 1"));
+}
+
+// A bulk test's file: its measurements and named series in the order written, with units and
+// descriptions, and no blend series.
+TEST_F(ResultsFile, ABulkTestFileHoldsMeasurementsAndNamedSeriesAndNoBlendSeries) {
+  const std::string path = TempPath("bulk.h5");
+  const std::vector<MeasurementRecord> measurements = {
+      {"static_angle_of_repose",
+       "deg",
+       "heap flank angle per sector",
+       33.5,
+       1.25,
+       {32, 34, 35},
+       {}},
+      {"bulk_density", "kg/m3", "poured bed", 612.5, 0, {612.5}, {0.0}}};
+  const NamedSeries sectors = {"heap_sectors",
+                               "the heap's flank angle per azimuthal sector",
+                               {{"start_deg", "deg", {0, 120, 240}},
+                                {"end_deg", "deg", {120, 240, 360}},
+                                {"angle_deg", "deg", {32, 34, 35}}}};
+  {
+    WriterOptions options;
+    options.blend_series = false;
+    auto w = ResultsWriter::Create(path, options);
+    ASSERT_TRUE(w.ok()) << w.status();
+    EXPECT_EQ((*w)->AppendSeriesRow(Row(0, 0, {}, {})).code(),
+              absl::StatusCode::kFailedPrecondition);
+    ASSERT_TRUE((*w)->WriteMeasurements(measurements).ok());
+    ASSERT_TRUE((*w)->WriteMeasurements(measurements).ok());  // replaces
+    ASSERT_TRUE((*w)->WriteNamedSeries({"heap_sectors", "old", {}}).ok());
+    ASSERT_TRUE((*w)->WriteNamedSeries(sectors).ok());  // replaces the one of that name
+    ASSERT_TRUE((*w)->WriteNamedSeries({"z_first", "", {{"b", "1", {1}}, {"a", "1", {2}}}}).ok());
+    EXPECT_EQ((*w)->WriteNamedSeries({"bad", "", {{"a", "1", {1}}, {"b", "1", {1, 2}}}}).code(),
+              absl::StatusCode::kInvalidArgument);
+    EXPECT_EQ((*w)->WriteNamedSeries({"a/b", "", {}}).code(), absl::StatusCode::kInvalidArgument);
+    const MeasurementRecord bad = {"m", "1", "", 0, 0, {1, 2}, {0}};
+    EXPECT_EQ((*w)->WriteMeasurements(std::span(&bad, 1)).code(),
+              absl::StatusCode::kInvalidArgument);
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  EXPECT_EQ(H5Lexists(file, "/series", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  auto rows = ReadSeries(path);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  EXPECT_THAT(*rows, IsEmpty());
+  auto names = ReadBinNames(path);
+  ASSERT_TRUE(names.ok()) << names.status();
+  EXPECT_THAT(*names, IsEmpty());
+
+  auto m = ReadMeasurements(path);
+  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_EQ(m->size(), 2u);
+  EXPECT_EQ((*m)[0].name, "static_angle_of_repose");  // written first, listed first
+  EXPECT_EQ((*m)[0].units, "deg");
+  EXPECT_EQ((*m)[0].description, "heap flank angle per sector");
+  EXPECT_EQ((*m)[0].mean, 33.5);
+  EXPECT_EQ((*m)[0].sd, 1.25);
+  EXPECT_THAT((*m)[0].samples, ElementsAre(32, 34, 35));
+  EXPECT_THAT((*m)[0].sample_times_s, IsEmpty());
+  EXPECT_EQ((*m)[1].name, "bulk_density");
+  EXPECT_THAT((*m)[1].sample_times_s, ElementsAre(0.0));
+
+  auto series = ReadNamedSeries(path);
+  ASSERT_TRUE(series.ok()) << series.status();
+  ASSERT_EQ(series->size(), 2u);
+  EXPECT_EQ((*series)[0].name, "heap_sectors");
+  EXPECT_EQ((*series)[0].description, sectors.description);
+  ASSERT_EQ((*series)[0].columns.size(), 3u);
+  EXPECT_EQ((*series)[0].columns[1].name, "end_deg");
+  EXPECT_EQ((*series)[0].columns[2].units, "deg");
+  EXPECT_THAT((*series)[0].columns[2].values, ElementsAre(32, 34, 35));
+  ASSERT_EQ((*series)[1].columns.size(), 2u);
+  EXPECT_EQ((*series)[1].columns[0].name, "b");  // creation order, not by name
+
+  // Reopened (a resumed bulk test), still without a blend series.
+  auto w = ResultsWriter::Open(path);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_FALSE((*w)->blend_series());
+  ASSERT_TRUE((*w)->TruncateAfter(0).ok());
+  ASSERT_TRUE((*w)->Close().ok());
+}
+
+// libs/results/tests/data/format_v2.h5 was written by the format-2 writer
+// (data/make_format_v2.cc gives how and with which values); this reader still reads it all.
+TEST_F(ResultsFile, ReadsAFileOfFormatVersion2) {
+  const std::string fixture = std::string(BLENDSIM_RESULTS_TEST_DATA) + "/format_v2.h5";
+  auto rows = ReadSeries(fixture);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 3u);
+  EXPECT_TRUE(std::isnan((*rows)[0].bin_content_pct[0]));
+  EXPECT_THAT((*rows)[2].bin_content_pct, ElementsAre(102.0, 97.0));
+  EXPECT_THAT((*rows)[1].bin_particles, ElementsAre(1, 2));
+  EXPECT_EQ((*rows)[1].mean_content_pct, 100.25);
+  EXPECT_EQ((*rows)[2].cu_pct, 3.0);
+  EXPECT_DOUBLE_EQ((*rows)[2].lacey_index, 0.6);
+  auto names = ReadBinNames(fixture);
+  ASSERT_TRUE(names.ok()) << names.status();
+  EXPECT_THAT(*names, ElementsAre("x-y--top", "x-y--bottom"));
+  auto m = ReadRunMetadata(fixture);
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->name, "format v2 fixture");
+  EXPECT_EQ(m->spec_json, "{\"name\": \"format v2 fixture\", \"blending\": {\"duration_s\": 1}}");
+  EXPECT_EQ(m->software.version, "0.1.0 (bc95f7d)");
+  EXPECT_EQ(m->software.build_type, "RelWithDebInfo");
+  EXPECT_THAT(m->material_names, ElementsAre("api", "excipient"));
+  ASSERT_EQ(m->components.size(), 2u);
+  EXPECT_EQ(m->components[1].actual_mass_fraction_pct, 66.7);
+  EXPECT_EQ(m->end_point.stable_index, 2);
+  auto snap = ReadSnapshot(fixture, 0);
+  ASSERT_TRUE(snap.ok()) << snap.status();
+  EXPECT_EQ(snap->time_s, 0.5);
+  EXPECT_THAT(snap->radii_m, ElementsAre(1e-3, 2e-3, 1.5e-3));
+  EXPECT_EQ(snap->velocities_m_s[8], -1.0);
+  EXPECT_THAT(snap->vessel_poses, IsEmpty());  // not in format 2
+  EXPECT_THAT(snap->vessel_vertices_m, IsEmpty());
+  auto vessel = ReadVessel(fixture);
+  ASSERT_TRUE(vessel.ok()) << vessel.status();
+  EXPECT_EQ(vessel->name, "tetra");
+  EXPECT_EQ(vessel->vertices_m, Tetrahedron().vertices_m);
+  EXPECT_EQ(vessel->triangles, Tetrahedron().triangles);
+  EXPECT_THAT(vessel->part_names, IsEmpty());
+  auto bins = ReadBinCylinders(fixture);
+  ASSERT_TRUE(bins.ok()) << bins.status();
+  ASSERT_EQ(bins->size(), 2u);
+  EXPECT_EQ((*bins)[1].height_m, 0.02);
+  auto measurements = ReadMeasurements(fixture);
+  ASSERT_TRUE(measurements.ok()) << measurements.status();
+  EXPECT_THAT(*measurements, IsEmpty());
+  auto series = ReadNamedSeries(fixture);
+  ASSERT_TRUE(series.ok()) << series.status();
+  EXPECT_THAT(*series, IsEmpty());
+
+  const std::string copy = TempPath("format_v2.h5");
   std::filesystem::copy_file(fixture, copy);
   EXPECT_EQ(ResultsWriter::Open(copy).status().code(), absl::StatusCode::kFailedPrecondition);
 }

@@ -48,7 +48,10 @@ class BlendingKind : public JobKind {
     return run.state().rotation_start_s();
   }
   std::vector<blend::SamplingBin> SamplingBins() const override { return bins_; }
-  const blend::Vessel* ResultsVessel() const override { return &charge_.vessel(); }
+  std::optional<VesselParts> ResultsVessel(const JobRun&) const override {
+    return TurningVessel(charge_.vessel());
+  }
+  bool HasBlendSeries() const override { return true; }
   bool HasEndPoint() const override { return true; }
 
  private:

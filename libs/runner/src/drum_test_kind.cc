@@ -70,6 +70,30 @@ class DrumTestKind : public JobKind {
     SetMeanAndSd(AngleMeasurement(run));
     ConcludeCohesiveIndex(run);
     DropRecords(run);
+    const v1::Measurement& angle = AngleMeasurement(run);
+    results::NamedSeries series;
+    series.name = "drum_angle";
+    series.description =
+        "free-surface angle of the turning bed at each sample time (time since the rotation "
+        "started) and the drum's revolutions by then";
+    std::vector<double> times(angle.sample_times_s().begin(), angle.sample_times_s().end());
+    std::vector<double> revolutions;
+    for (double t : times) revolutions.push_back(t * test_.speed_rpm() / 60.0);
+    series.columns = {{"time_s", "s", times},
+                      {"revolutions", "1", revolutions},
+                      {"angle_deg", "deg", {angle.samples().begin(), angle.samples().end()}}};
+    run.AddKindSeries(std::move(series));
+  }
+  std::string MeasurementDescription(const std::string& name) const override {
+    if (name == kAngleName) {
+      return "dynamic angle of repose: the free surface's angle in the world frame, fitted "
+             "over the central chord, one sample per sample time";
+    }
+    if (name == kCohesiveName) {
+      return "dynamic cohesive index sigma_f / D of each whole revolution's surface profiles "
+             "(GranuDrum)";
+    }
+    return "";
   }
 
   double PlannedDuration(const JobRun& run) const override {
@@ -81,7 +105,9 @@ class DrumTestKind : public JobKind {
   double ResultsTimeOrigin(const JobRun& run) const override {
     return run.state().rotation_start_s();
   }
-  const blend::Vessel* ResultsVessel() const override { return &charge_.vessel(); }
+  std::optional<VesselParts> ResultsVessel(const JobRun&) const override {
+    return TurningVessel(charge_.vessel());
+  }
 
  private:
   double TurningTime() const {

@@ -104,6 +104,7 @@ class Ft4TestKind : public JobKind {
         dem::MeshWall{BladeMesh(test_.blade_diameter_m(), test_.helix_angle_deg(), park_height_m_)};
     blade.torque_reference_m = dem::Vec3{0, 0, park_height_m_};
     config.walls.push_back(std::move(blade));
+    vessel_ = MeshWallParts(config.walls);  // the blade
     BLENDSIM_RETURN_IF_ERROR(run.CreateSimulation(std::move(config), engine));
     run.state().set_phase(v1::RunnerCheckpoint::SETTLING);
     return absl::OkStatus();
@@ -193,6 +194,29 @@ class Ft4TestKind : public JobKind {
     std::ofstream csv(run.options().out_dir / "ft4_trace.csv");
     csv << "cycle,tip_speed_m_s,time_s,blade_height_m,blade_angle_rad,mid_height_m,depth_m,"
            "torque_n_m,force_n,energy_gradient_mj_mm,cumulative_energy_mj\n";
+    results::NamedSeries trace;  // the CSV's columns
+    trace.name = "ft4_trace";
+    trace.description =
+        "each test traverse's depth intervals: the blade's pose at the interval's end, its mean "
+        "torque and axial force over the interval, the energy gradient and the cumulative energy "
+        "(time since the programme started)";
+    trace.columns = {{"cycle", "1", {}},
+                     {"tip_speed_m_s", "m/s", {}},
+                     {"time_s", "s", {}},
+                     {"blade_height_m", "m", {}},
+                     {"blade_angle_rad", "rad", {}},
+                     {"mid_height_m", "m", {}},
+                     {"depth_m", "m", {}},
+                     {"torque_n_m", "N.m", {}},
+                     {"force_n", "N", {}},
+                     {"energy_gradient_mj_mm", "mJ/mm", {}},
+                     {"cumulative_energy_mj", "mJ", {}}};
+    // Written with whatever cycles have a trace, also when a later one has none.
+    struct AddTrace {
+      JobRun& run;
+      results::NamedSeries& trace;
+      ~AddTrace() { run.AddKindSeries(std::move(trace)); }
+    } add_trace{run, trace};
     for (int c = 0; c < cycles; ++c) {
       std::vector<const Row*> traverse;
       for (const Row& r : rows) {
@@ -213,10 +237,20 @@ class Ft4TestKind : public JobKind {
       for (std::size_t i = 1; i < traverse.size(); ++i) {
         const Row& r = *traverse[i];
         const double mid = 0.5 * (traverse[i - 1]->height_m + r.height_m);
-        csv << CsvNumbers({static_cast<double>(c + 1), TipSpeed(c),
-                           r.time_s - run.state().rotation_start_s(), r.height_m, r.angle_rad, mid,
-                           test_.bed_height_m() - mid, r.torque_n_m, r.force_n, Gradient(r),
-                           1e3 * energy->cumulative_energy_j[i]});
+        const std::initializer_list<double> row = {static_cast<double>(c + 1),
+                                                   TipSpeed(c),
+                                                   r.time_s - run.state().rotation_start_s(),
+                                                   r.height_m,
+                                                   r.angle_rad,
+                                                   mid,
+                                                   test_.bed_height_m() - mid,
+                                                   r.torque_n_m,
+                                                   r.force_n,
+                                                   Gradient(r),
+                                                   1e3 * energy->cumulative_energy_j[i]};
+        csv << CsvNumbers(row);
+        std::size_t column = 0;
+        for (double v : row) trace.columns[column++].values.push_back(v);
       }
     }
     Report(run, energies, ends);
@@ -239,6 +273,19 @@ class Ft4TestKind : public JobKind {
   }
   std::string PhaseName(const JobRun& run) const override {
     return VesselPhaseName(run, "ft4 cycles");
+  }
+  std::optional<VesselParts> ResultsVessel(const JobRun&) const override { return vessel_; }
+  std::string MeasurementDescription(const std::string& name) const override {
+    if (name == "basic_flow_energy") {
+      return "flow energy E of each repeatability test traverse that followed a conditioning "
+             "pass (work of the blade's torque and axial force)";
+    }
+    if (name == "stability_index") return "stability index E_n / E_1 of the repeatability cycles";
+    if (name == "flow_rate_index") {
+      return "flow rate index: E at the slowest / E at the fastest variable-rate tip speed";
+    }
+    if (name == "split_bulk_density") return "mass below bed_height_m after the split / its volume";
+    return "";
   }
   double ResultsTimeOrigin(const JobRun& run) const override {
     return run.state().rotation_start_s();
@@ -419,6 +466,7 @@ class Ft4TestKind : public JobKind {
 
   v1::Ft4TestSpec test_;
   v1::JobSpec plan_spec_;
+  std::optional<VesselParts> vessel_;
   std::vector<spec::Ft4Pass> programme_;
   VesselCharge settle_;  // only its Settle, with the test's filling settings
   CylinderBed bed_;

@@ -291,6 +291,7 @@ class HeapTestKind : public JobKind {
     plate.material = wall_material;
     plate.geometry = dem::MeshWall{Disk(0.5 * test_.plate_diameter_m())};
     config.walls.push_back(std::move(plate));
+    vessel_ = MeshWallParts(config.walls);
     double domain_top = formation_->DomainTop();
     for (std::size_t i = 0; i < particles.radii_m.size(); ++i) {
       dem::ParticleInit init;
@@ -358,12 +359,42 @@ class HeapTestKind : public JobKind {
     for (const auto& sector : heap->sectors) m.add_samples(sector.angle_deg);
     m.set_mean(heap->mean_angle_deg);
     m.set_sd(heap->sd_angle_deg);
+    results::NamedSeries series;
+    series.name = "heap_sectors";
+    series.description =
+        "the heap's flank per azimuthal sector: its azimuth range, the fitted angle and slope, "
+        "the fit's height at the axis and the heap's outer radius";
+    series.columns = {{"start_deg", "deg", {}}, {"end_deg", "deg", {}},
+                      {"angle_deg", "deg", {}}, {"slope", "1", {}},
+                      {"intercept_m", "m", {}}, {"heap_radius_m", "m", {}},
+                      {"fit_points", "1", {}}};
+    for (const auto& sector : heap->sectors) {
+      const double row[] = {sector.start_deg,
+                            sector.end_deg,
+                            sector.angle_deg,
+                            sector.slope,
+                            sector.intercept_m,
+                            sector.heap_radius_m,
+                            static_cast<double>(sector.fit_points)};
+      for (std::size_t c = 0; c < series.columns.size(); ++c) {
+        series.columns[c].values.push_back(row[c]);
+      }
+    }
+    run.AddKindSeries(std::move(series));
+  }
+
+  std::string MeasurementDescription(const std::string& name) const override {
+    return name == kAngleName ? "static angle of repose: the heap's flank angle atan(-slope) in "
+                                "each azimuthal sector"
+                              : "";
   }
 
   double PlannedDuration(const JobRun&) const override { return test_.duration_max_s(); }
   std::string PhaseName(const JobRun& run) const override { return formation_->PhaseName(run); }
+  std::optional<VesselParts> ResultsVessel(const JobRun&) const override { return vessel_; }
 
  private:
+  std::optional<VesselParts> vessel_;  // the funnel or the tube, and the plate
   v1::HeapTestSpec test_;
   v1::JobSpec plan_spec_;
   std::unique_ptr<HeapFormation> formation_;

@@ -6,6 +6,7 @@
 
 #include <istream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,8 +46,13 @@ class JobKind {
   // The sampling bins of the series in the vessel frame, in series order (results file,
   // series.csv); empty: none. Known from Prepare on.
   virtual std::vector<blend::SamplingBin> SamplingBins() const { return {}; }
-  // The vessel the job turns, for the results file; nullptr: none. Known from SetUp on.
-  virtual const blend::Vessel* ResultsVessel() const { return nullptr; }
+  // The vessel the results file draws and poses at each snapshot (a blending vessel, or the
+  // engine config's mesh walls: MeshWallParts); nullopt: none. Known from SetUp on.
+  virtual std::optional<VesselParts> ResultsVessel(const JobRun& run) const { return std::nullopt; }
+  // The file has the blend series /series (a blending job).
+  virtual bool HasBlendSeries() const { return false; }
+  // One line on what a RunReport measurement of this kind is (results file /measurements).
+  virtual std::string MeasurementDescription(const std::string& name) const { return ""; }
   // Snapshots are written whatever output.snapshots says.
   virtual bool SnapshotsAlways() const { return false; }
   // series.json carries the blend end point.

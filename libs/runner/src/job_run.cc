@@ -4,8 +4,10 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <sstream>
+#include <variant>
 
 #include "absl/strings/str_cat.h"
 #include "blendsim/common/status_macros.h"
@@ -78,6 +80,55 @@ int64_t StepsUntil(double now, double target, double dt) {
 }
 
 }  // namespace
+
+VesselParts TurningVessel(const blend::Vessel& vessel) {
+  VesselParts parts;
+  parts.mesh = ToVesselRecord(vessel);
+  parts.walls = {0};
+  parts.axes = {parts.mesh.axis_direction};
+  return parts;
+}
+
+std::optional<VesselParts> MeshWallParts(std::span<const dem::WallSpec> walls) {
+  VesselParts parts;
+  results::VesselRecord& mesh = parts.mesh;
+  mesh.name = "mesh walls";
+  for (int w = 0; w < static_cast<int>(walls.size()); ++w) {
+    const dem::WallSpec& wall = walls[w];
+    const auto* geometry = std::get_if<dem::MeshWall>(&wall.geometry);
+    if (geometry == nullptr || geometry->mesh.triangles.empty()) continue;
+    const int32_t part = static_cast<int32_t>(parts.walls.size());
+    std::map<std::array<double, 3>, int32_t> index;  // this wall's vertices, merged
+    for (const auto& triangle : geometry->mesh.triangles) {
+      for (const dem::Vec3& v : triangle) {
+        const std::array<double, 3> key = {v.x, v.y, v.z};
+        auto [it, added] = index.emplace(key, static_cast<int32_t>(mesh.vertices_m.size() / 3));
+        if (added) mesh.vertices_m.insert(mesh.vertices_m.end(), key.begin(), key.end());
+        mesh.triangles.push_back(it->second);
+      }
+      mesh.triangle_part.push_back(part);
+    }
+    const dem::Vec3 a = wall.motion.axis_direction;
+    const double n = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+    parts.axes.push_back(n > 0 ? std::array<double, 3>{a.x / n, a.y / n, a.z / n}
+                               : std::array<double, 3>{0, 0, 1});
+    if (part == 0) {
+      const dem::Vec3 p = wall.motion.axis_point_m;
+      mesh.axis_point_m = {p.x, p.y, p.z};
+      mesh.axis_direction = parts.axes[0];
+    }
+    parts.walls.push_back(w);
+    mesh.part_names.push_back(wall.name);
+  }
+  if (parts.walls.empty()) return std::nullopt;
+  return parts;
+}
+
+double AngleAbout(const std::array<double, 9>& r, const std::array<double, 3>& a) {
+  const double sine = 0.5 * (a[0] * (r[7] - r[5]) + a[1] * (r[2] - r[6]) + a[2] * (r[3] - r[1]));
+  const double cosine = 0.5 * (r[0] + r[4] + r[8] - 1);
+  return std::atan2(sine, cosine);
+}
 
 JobRun::JobRun(const v1::JobSpec& spec, const RunOptions& options, RunObserver& observer)
     : spec_(spec), options_(options), observer_(observer), started_(Clock::now()) {}
@@ -170,6 +221,7 @@ double JobRun::ResultsTime() const { return sim_->time_s() - kind_->ResultsTimeO
 
 absl::Status JobRun::OpenResults() {
   const std::string path = (options_.out_dir / "results.h5").string();
+  vessel_ = kind_->ResultsVessel(*this);
   const bool resumed = state_.series_size() > 0 || state_.snapshots_written() > 0;
   if (resumed && std::filesystem::exists(path)) {
     auto opened = results::ResultsWriter::Open(path);
@@ -181,13 +233,12 @@ absl::Status JobRun::OpenResults() {
     }
   }
   results::WriterOptions options;
+  options.blend_series = kind_->HasBlendSeries();
   const std::vector<blend::SamplingBin> bins = kind_->SamplingBins();
   options.bin_names = BinNames(bins);
   options.n_bins = static_cast<int>(bins.size());
   for (const auto& bin : bins) options.bin_cylinders.push_back(ToBinCylinder(bin));
-  if (const blend::Vessel* vessel = kind_->ResultsVessel()) {
-    options.vessel = ToVesselRecord(*vessel);
-  }
+  if (vessel_) options.vessel = vessel_->mesh;
   BLENDSIM_ASSIGN_OR_RETURN(writer_, results::ResultsWriter::Create(path, options));
   // What is known before the run: a file the run never finishes still names its job.
   BLENDSIM_RETURN_IF_ERROR(writer_->WriteRunMetadata(Metadata()));
@@ -199,6 +250,16 @@ absl::Status JobRun::OpenResults() {
                             state_.snapshots_written(), " particle snapshots are missing"));
   }
   return absl::OkStatus();
+}
+
+void JobRun::AddKindSeries(results::NamedSeries series) {
+  for (results::NamedSeries& s : kind_series_) {
+    if (s.name == series.name) {
+      s = std::move(series);
+      return;
+    }
+  }
+  kind_series_.push_back(std::move(series));
 }
 
 void JobRun::AddWarning(const std::string& warning) {
@@ -228,6 +289,19 @@ absl::Status JobRun::MaybeSnapshot() {
   view.radii_m = p.radius();
   view.material_index = p.material();
   view.velocities_m_s = velocities;
+  std::vector<results::VesselPose> poses;
+  if (vessel_) {
+    for (std::size_t part = 0; part < vessel_->walls.size(); ++part) {
+      const dem::WallPose pose = sim_->wall_pose(vessel_->walls[part]);
+      results::VesselPose& out = poses.emplace_back();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) out.rotation[3 * i + j] = pose.rotation[i][j];
+      }
+      out.translation_m = {pose.translation_m.x, pose.translation_m.y, pose.translation_m.z};
+      out.angle_rad = AngleAbout(out.rotation, vessel_->axes[part]);
+    }
+  }
+  view.vessel_poses = poses;
   BLENDSIM_RETURN_IF_ERROR(writer_->AppendSnapshot(view));
   state_.set_snapshots_written(state_.snapshots_written() + 1);
   return absl::OkStatus();
@@ -318,6 +392,18 @@ absl::Status JobRun::Finish() {
   kind_->Conclude(*this);
   const results::RunMetadata meta = Metadata();
   BLENDSIM_RETURN_IF_ERROR(writer_->WriteRunMetadata(meta));
+  std::vector<results::MeasurementRecord> measurements;
+  for (const v1::Measurement& m : state_.report().measurements()) {
+    if (m.name().starts_with('_')) continue;  // a kind's internal record
+    measurements.push_back(
+        {m.name(), m.unit(), kind_->MeasurementDescription(m.name()), m.mean(), m.sd(),
+         std::vector<double>(m.samples().begin(), m.samples().end()),
+         std::vector<double>(m.sample_times_s().begin(), m.sample_times_s().end())});
+  }
+  if (!measurements.empty()) BLENDSIM_RETURN_IF_ERROR(writer_->WriteMeasurements(measurements));
+  for (const results::NamedSeries& series : kind_series_) {
+    BLENDSIM_RETURN_IF_ERROR(writer_->WriteNamedSeries(series));
+  }
   BLENDSIM_RETURN_IF_ERROR(writer_->Close());
 
   std::vector<results::SeriesRow> rows;

@@ -5,14 +5,18 @@
 #ifndef BLENDSIM_RUNNER_SRC_JOB_RUN_H_
 #define BLENDSIM_RUNNER_SRC_JOB_RUN_H_
 
+#include <array>
 #include <chrono>
 #include <istream>
 #include <memory>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "blendsim/blend/vessel.h"
 #include "blendsim/dem/simulation.h"
 #include "blendsim/results/results_file.h"
 #include "blendsim/runner/runner.h"
@@ -22,6 +26,24 @@
 namespace blendsim::runner {
 
 class JobKind;
+class JobRun;
+
+// What the results file draws as the vessel (/vessel): its mesh in the body frame, part p of
+// which moves with engine wall walls[p]; the part's angle is about axes[p] (a unit vector).
+struct VesselParts {
+  results::VesselRecord mesh;
+  std::vector<int> walls;
+  std::vector<std::array<double, 3>> axes;
+};
+// A blending vessel, turned as engine wall 0.
+VesselParts TurningVessel(const blend::Vessel& vessel);
+// The mesh walls of an engine config (walls[w] is engine wall w), each a part (vertices
+// shared within a wall merged); nullopt when there are none. Taken from the config: the engine
+// keeps a wall's mesh only in its own contact geometry.
+std::optional<VesselParts> MeshWallParts(std::span<const dem::WallSpec> walls);
+// The rotation angle of `rotation` (row-major 3 x 3) about the unit `axis`, in (-pi, pi]:
+// atan2(a . vee(R - R^T) / 2, (tr R - 1) / 2), exact for a rotation about that axis [rad].
+double AngleAbout(const std::array<double, 9>& rotation, const std::array<double, 3>& axis);
 
 class JobRun {
  public:
@@ -53,6 +75,9 @@ class JobRun {
   // Progress of a set-up phase before the engine exists (e.g. "filling").
   void EmitSetUpProgress(const std::string& phase, std::size_t done, std::size_t total);
   void AddWarning(const std::string& warning);
+  // A kind-specific series for the results file (/kind_series), written when the run ends;
+  // one of the same name replaces it.
+  void AddKindSeries(results::NamedSeries series);
   // A particle snapshot when one is due (every snapshot interval of results time).
   absl::Status MaybeSnapshot();
   // One row per wall of forces, torques and impulses at the current results time (walls.csv).
@@ -86,6 +111,8 @@ class JobRun {
   v1::RunnerCheckpoint state_;
   std::unique_ptr<results::ResultsWriter> writer_;
   std::vector<std::string> material_names_;
+  std::optional<VesselParts> vessel_;  // what the snapshots pose, from OpenResults on
+  std::vector<results::NamedSeries> kind_series_;
 };
 
 }  // namespace blendsim::runner

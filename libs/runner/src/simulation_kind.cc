@@ -16,6 +16,7 @@ class SimulationKind : public JobKind {
     BLENDSIM_ASSIGN_OR_RETURN(auto config, spec::ToSimulationConfig(run.spec(), run.options().files,
                                                                     run.options().threads));
     for (const auto& m : config.materials.materials) run.material_names().push_back(m.name);
+    vessel_ = MeshWallParts(config.walls);
     BLENDSIM_RETURN_IF_ERROR(run.CreateSimulation(std::move(config), engine));
     run.state().set_phase(v1::RunnerCheckpoint::SIMULATING);
     return absl::OkStatus();
@@ -51,6 +52,10 @@ class SimulationKind : public JobKind {
   }
   std::string PhaseName(const JobRun&) const override { return "simulating"; }
   bool SnapshotsAlways() const override { return true; }
+  std::optional<VesselParts> ResultsVessel(const JobRun&) const override { return vessel_; }
+
+ private:
+  std::optional<VesselParts> vessel_;  // the mesh walls
 };
 
 }  // namespace

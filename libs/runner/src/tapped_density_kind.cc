@@ -121,11 +121,23 @@ class TappedDensityKind : public JobKind {
     for (double inv : p.inv_mass()) mass += inv > 0 ? 1 / inv : 0;
     std::ofstream csv(run.options().out_dir / "tap_heights.csv");
     csv << "tap,time_s,bed_height_m,density_kg_m3\n";
+    results::NamedSeries series;
+    series.name = "tap_heights";
+    series.description =
+        "the bed's height and density after each tap (tap 0: the poured bed; time since the "
+        "first tap started)";
+    series.columns = {{"tap", "1", {}},
+                      {"time_s", "s", {}},
+                      {"bed_height_m", "m", {}},
+                      {"density_kg_m3", "kg/m3", {}}};
     for (int k = 0; k < heights.samples_size(); ++k) {
       const double h = heights.samples(k);
       absl::StatusOr<double> rho = bulk::CylinderBedDensity(mass, test_.cylinder_diameter_m(), h);
       csv << CsvNumbers({static_cast<double>(k), heights.sample_times_s(k), h, rho.value_or(0)});
+      const double row[] = {static_cast<double>(k), heights.sample_times_s(k), h, rho.value_or(0)};
+      for (int c = 0; c < 4; ++c) series.columns[c].values.push_back(row[c]);
     }
+    run.AddKindSeries(std::move(series));
     const std::vector<double> after(heights.samples().begin() + 1, heights.samples().end());
     absl::StatusOr<bulk::TappedDensityResult> result = bulk::MeasureTappedDensity(
         mass, test_.cylinder_diameter_m(), heights.samples(0), after, SettleOptions());
@@ -152,6 +164,13 @@ class TappedDensityKind : public JobKind {
                              ? run.state().rotation_start_s()
                              : test_.settle_max_s();
     return start + test_.max_taps() * period_s_;
+  }
+  std::string MeasurementDescription(const std::string& name) const override {
+    if (name == "bulk_density") return "mass / volume of the poured bed";
+    if (name == "tapped_density") return "mass / volume of the bed once its height settled";
+    if (name == "carr_index") return "Carr index 100 (tapped - bulk) / tapped";
+    if (name == "hausner_ratio") return "Hausner ratio tapped / bulk density";
+    return "";
   }
   std::string PhaseName(const JobRun& run) const override {
     return VesselPhaseName(run, "tapping");

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include "absl/strings/match.h"
@@ -13,6 +15,7 @@
 #include "absl/strings/str_format.h"
 #include "blendsim/common/version.h"
 #include "blendsim/results/results_file.h"
+#include "blendsim/spec/spec_files.h"
 #include "blendsim/spec/spec_io.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "test_specs.h"
@@ -137,6 +140,92 @@ simulation:
   int rows = 0;
   while (std::getline(walls, line)) rows++;
   EXPECT_EQ(rows, 1 + 5);  // header + one row per save interval
+}
+
+// A simulation job's mesh walls are its results file's vessel, posed at every snapshot: a
+// square paddle (two triangles, four vertices) below the floor turns about z at 100 rpm, so at
+// t its vertices are the rest ones turned by 2 pi (100 / 60) t about z (30 degrees every
+// 0.05 s save interval, never a whole revolution); the floor plane is no part of it.
+TEST(RunJob, ASimulationJobsMeshWallsAreDrawnInTheirPoseAtEachSnapshot) {
+  const auto dir = TempDir("paddle");
+  std::ofstream(dir / "paddle.stl") << R"(solid paddle
+facet normal 0 0 1
+outer loop
+vertex -0.03 -0.01 -0.005
+vertex 0.03 -0.01 -0.005
+vertex 0.03 0.01 -0.005
+endloop
+endfacet
+facet normal 0 0 1
+outer loop
+vertex -0.03 -0.01 -0.005
+vertex 0.03 0.01 -0.005
+vertex -0.03 0.01 -0.005
+endloop
+endfacet
+endsolid paddle
+)";
+  v1::JobSpec spec = Parse(std::string(kSoftMaterials) + R"(
+engine: {threads: 1}
+output: {save_interval_s: 0.05}
+simulation:
+  duration_s: 0.2
+  particles:
+    - {position_m: {z: 0.01}, radius_m: 0.002, material: api}
+  walls:
+    - {name: floor, material: steel, plane: {normal: {z: 1}}}
+    - name: paddle
+      material: steel
+      mesh: {stl_path: paddle.stl}
+      motion: {rotation: {axis_direction: {z: 1}, speed_rpm: 100}}
+)");
+  auto files = spec::AttachSpecFiles(spec, dir);
+  ASSERT_TRUE(files.ok()) << files.status();
+  RunOptions options = Options(dir);
+  options.files = *files;
+  RunObserver observer;
+  auto result = RunJob(spec, options, observer);
+  ASSERT_TRUE(result.ok()) << result.status();
+  const std::string h5 = (dir / "results.h5").string();
+  auto vessel = results::ReadVessel(h5);
+  ASSERT_TRUE(vessel.ok()) << vessel.status();
+  EXPECT_THAT(vessel->part_names, ElementsAre("paddle"));
+  EXPECT_THAT(vessel->triangle_part, ElementsAre(0, 0));
+  ASSERT_EQ(vessel->vertices_m.size(), 3u * 4);  // the shared diagonal merged
+  ASSERT_EQ(vessel->triangles.size(), 3u * 2);
+  auto snapshots = results::ListSnapshots(h5);
+  ASSERT_TRUE(snapshots.ok()) << snapshots.status();
+  ASSERT_EQ(snapshots->size(), 5u);  // t = 0, 0.05, ..., 0.2
+  double largest_error = 0;
+  for (const results::SnapshotInfo& info : *snapshots) {
+    auto snapshot = results::ReadSnapshot(h5, info.index);
+    ASSERT_TRUE(snapshot.ok()) << snapshot.status();
+    const double angle = 2 * std::numbers::pi * 100.0 / 60.0 * snapshot->time_s;
+    ASSERT_EQ(snapshot->vessel_poses.size(), 1u);
+    EXPECT_NEAR(snapshot->vessel_poses[0].angle_rad, std::remainder(angle, 2 * std::numbers::pi),
+                1e-9)
+        << "t = " << snapshot->time_s;
+    ASSERT_EQ(snapshot->vessel_vertices_m.size(), vessel->vertices_m.size());
+    for (std::size_t v = 0; v < 4; ++v) {
+      const double x = vessel->vertices_m[3 * v], y = vessel->vertices_m[3 * v + 1];
+      const double want[3] = {std::cos(angle) * x - std::sin(angle) * y,
+                              std::sin(angle) * x + std::cos(angle) * y,
+                              vessel->vertices_m[3 * v + 2]};
+      for (int d = 0; d < 3; ++d) {
+        largest_error =
+            std::max(largest_error, std::abs(snapshot->vessel_vertices_m[3 * v + d] - want[d]));
+      }
+    }
+  }
+  EXPECT_LT(largest_error, 1e-12);
+  std::printf("paddle vertices: largest deviation from the turned rest vertices %.3g m\n",
+              largest_error);
+  std::ifstream in(dir / "results.xdmf");
+  const std::string xdmf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(xdmf.find("results.h5:/snapshots/000003/vessel_vertices_m"), std::string::npos);
+  auto series = results::ReadSeries(h5);  // no blend series in a simulation job's file
+  ASSERT_TRUE(series.ok()) << series.status();
+  EXPECT_TRUE(series->empty());
 }
 
 TEST(RunJob, BlendingJobProducesSeriesAndEndPoint) {
@@ -414,6 +503,33 @@ TEST(DrumTestKind, TheDynamicAngleRisesWithRollingFriction) {
       size_warnings += absl::StrContains(w, "drum diameter / d50 = 25") ? 1 : 0;
     }
     EXPECT_EQ(size_warnings, 1);
+    // The results file holds the measurements and the angle per sample, no blend series.
+    const std::string h5 = result->results_file.string();
+    auto measurements = results::ReadMeasurements(h5);
+    ASSERT_TRUE(measurements.ok()) << measurements.status();
+    ASSERT_EQ(measurements->size(), 2u);
+    EXPECT_EQ((*measurements)[0].name, "dynamic_angle_of_repose");
+    EXPECT_EQ((*measurements)[0].units, "deg");
+    EXPECT_EQ((*measurements)[0].mean, m->mean());
+    EXPECT_EQ((*measurements)[0].sd, m->sd());
+    EXPECT_THAT((*measurements)[0].samples,
+                ElementsAre(m->samples(0), m->samples(1), m->samples(2), m->samples(3)));
+    EXPECT_FALSE((*measurements)[0].description.empty());
+    EXPECT_EQ((*measurements)[1].name, "dynamic_cohesive_index");
+    auto kind_series = results::ReadNamedSeries(h5);
+    ASSERT_TRUE(kind_series.ok()) << kind_series.status();
+    ASSERT_EQ(kind_series->size(), 1u);
+    const results::NamedSeries& drum = (*kind_series)[0];
+    EXPECT_EQ(drum.name, "drum_angle");
+    ASSERT_EQ(drum.columns.size(), 3u);
+    EXPECT_EQ(drum.columns[0].name, "time_s");
+    EXPECT_EQ(drum.columns[2].units, "deg");
+    ASSERT_EQ(drum.columns[2].values.size(), 4u);
+    EXPECT_EQ(drum.columns[2].values[3], m->samples(3));
+    EXPECT_NEAR(drum.columns[1].values[0], 0.5, 1e-3);  // revolutions at 1 s, 30 rpm
+    auto rows = results::ReadSeries(h5);
+    ASSERT_TRUE(rows.ok()) << rows.status();
+    EXPECT_TRUE(rows->empty());
     std::printf("mu_r = %g: dynamic angle %.2f +- %.2f deg, cohesive index %.4f\n", mu_r[i],
                 m->mean(), m->sd(), ci->mean());
     angle[i] = m->mean();

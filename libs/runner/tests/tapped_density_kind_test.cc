@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "blendsim/results/results_file.h"
 #include "blendsim/runner/runner.h"
 #include "blendsim/spec/spec_io.h"
 #include "bulk_kind_test_util.h"
@@ -69,6 +70,26 @@ TEST(TappedDensityKind, TapsCompactTheBedAndTheCarrIndexRisesWithFriction) {
     int rows = -1;  // the header
     while (std::getline(csv, line)) ++rows;
     EXPECT_GE(rows, 6);  // the poured bed and at least settle_window_taps + 1 taps
+    // results.h5: the four measurements and the heights per tap as in the CSV, no blend series.
+    const std::string h5 = (out / "results.h5").string();
+    auto measurements = results::ReadMeasurements(h5);
+    ASSERT_TRUE(measurements.ok()) << measurements.status();
+    ASSERT_EQ(measurements->size(), 4u);
+    EXPECT_EQ((*measurements)[2].name, "carr_index");
+    EXPECT_EQ((*measurements)[2].units, "%");
+    EXPECT_EQ((*measurements)[2].mean, ci->mean());
+    EXPECT_EQ((*measurements)[3].description, "Hausner ratio tapped / bulk density");
+    auto series = results::ReadNamedSeries(h5);
+    ASSERT_TRUE(series.ok()) << series.status();
+    ASSERT_EQ(series->size(), 1u);
+    EXPECT_EQ((*series)[0].name, "tap_heights");
+    ASSERT_EQ((*series)[0].columns.size(), 4u);
+    EXPECT_EQ((*series)[0].columns[2].name, "bed_height_m");
+    EXPECT_EQ((*series)[0].columns[2].units, "m");
+    EXPECT_EQ(static_cast<int>((*series)[0].columns[2].values.size()), rows);
+    auto blend = results::ReadSeries(h5);
+    ASSERT_TRUE(blend.ok()) << blend.status();
+    EXPECT_TRUE(blend->empty());
     std::printf(
         "mu_s = %g: bulk %.1f, tapped %.1f kg/m3, Carr %.2f %%, Hausner %.3f, %d taps "
         "(%lld particles)\n",

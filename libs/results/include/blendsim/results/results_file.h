@@ -1,4 +1,4 @@
-// The HDF5 results file of a blending job (layout: docs/results.md). The writer knows the file
+// The HDF5 results file of a job (layout: docs/results.md). The writer knows the file
 // layout, not DEM: it takes spans and plain structs. One file per job; an XDMF file beside it
 // (same stem, `.xdmf`) lets ParaView open the particle snapshots.
 //
@@ -24,8 +24,9 @@ namespace blendsim::results {
 
 // Format version written to the root attribute `format_version`; readers refuse newer files
 // and read every older one (version 1: no units, spec, software, vessel or bins; fixed-length
-// strings). docs/results.md gives the layout of each version.
-inline constexpr int kFormatVersion = 2;
+// strings; version 2: no measurements, named series, vessel parts or vessel poses, and an
+// empty blend series in every file). docs/results.md gives the layout of each version.
+inline constexpr int kFormatVersion = 3;
 
 // Composition the job actually used after coarse-graining (one row per component).
 struct ComponentRecord {
@@ -69,6 +70,8 @@ struct RunMetadata {
 };
 
 // The vessel the particles move in, in its own frame (the world frame while it is at rest).
+// It has one or more parts (a simulation job's mesh walls), each a rigid body with its own pose
+// per snapshot (VesselPose); the bins are fixed in part 0's frame.
 struct VesselRecord {
   std::string name;                // preset or kind name
   std::vector<double> vertices_m;  // V x 3, row-major
@@ -76,6 +79,42 @@ struct VesselRecord {
   std::array<double, 3> axis_point_m = {};
   std::array<double, 3> axis_direction = {};  // unit vector of the rotation axis
   double volume_m3 = 0.0;
+  // Empty: one part, named `name`. Else the parts' names, and per triangle its part's index
+  // (triangle_part, T entries). A format-1/2 file reads back as one part.
+  std::vector<std::string> part_names = {};
+  std::vector<int32_t> triangle_part = {};
+};
+
+// Rigid pose of a vessel part at a snapshot: world = rotation * body + translation_m.
+struct VesselPose {
+  std::array<double, 9> rotation = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
+  std::array<double, 3> translation_m = {};
+  // The rotation's angle about the part's rotation axis (right-hand rule), in (-pi, pi] [rad].
+  double angle_rad = 0.0;
+};
+
+// A measured quantity of a job (RunReport.measurements of a bulk test), /measurements/<name>.
+struct MeasurementRecord {
+  std::string name;   // "dynamic_angle_of_repose"
+  std::string units;  // "deg"
+  std::string description;
+  double mean = 0.0;
+  double sd = 0.0;  // sample standard deviation of the samples
+  std::vector<double> samples = {};
+  std::vector<double> sample_times_s = {};  // empty, or when each sample was taken [s]
+};
+
+// A kind-specific series (the drum angle per sample, the FT4 trace), /kind_series/<name>: a
+// table of columns of equal length, each with its unit, in the order given.
+struct SeriesColumn {
+  std::string name;   // "time_s"
+  std::string units;  // "s"
+  std::vector<double> values = {};
+};
+struct NamedSeries {
+  std::string name;  // "drum_angle"
+  std::string description;
+  std::vector<SeriesColumn> columns = {};
 };
 
 // A sampling bin: a cylinder fixed in the vessel frame; a particle whose centre lies in it
@@ -102,13 +141,15 @@ struct SeriesRow {
 };
 
 // Non-owning view of one particle snapshot. positions_m and velocities_m_s are N x 3,
-// row-major (x0 y0 z0 x1 ...): size 3N; radii_m and material_index size N.
+// row-major (x0 y0 z0 x1 ...): size 3N; radii_m and material_index size N. vessel_poses:
+// empty (every part at rest) or one pose per vessel part, in a file with a vessel.
 struct SnapshotView {
   double time_s = 0.0;
   std::span<const double> positions_m;
   std::span<const double> radii_m;
   std::span<const int32_t> material_index;
   std::span<const double> velocities_m_s;
+  std::span<const VesselPose> vessel_poses = {};
 };
 
 // An owning snapshot as read back.
@@ -119,6 +160,10 @@ struct Snapshot {
   std::vector<double> radii_m;
   std::vector<int32_t> material_index;
   std::vector<double> velocities_m_s;  // 3N, row-major
+  // In a format-3 file with a vessel: each part's pose, and the vessel's vertices in those
+  // poses (3V, row-major, world frame); empty otherwise.
+  std::vector<VesselPose> vessel_poses;
+  std::vector<double> vessel_vertices_m;
 };
 
 // What the XDMF writer needs to know about a snapshot.
@@ -130,6 +175,9 @@ struct SnapshotInfo {
 };
 
 struct WriterOptions {
+  // Whether the file has the blend series /series (a blending job); false: none, and
+  // AppendSeriesRow refuses.
+  bool blend_series = true;
   // Bin count of every series row, >= 0 (0: a job without sampling bins).
   int n_bins = 0;
   std::vector<std::string> bin_names = {};  // empty or n_bins names, stored in /series/bin_names
@@ -162,9 +210,17 @@ class ResultsWriter {
   // Appends one row. InvalidArgument when the per-bin vectors do not have n_bins entries.
   absl::Status AppendSeriesRow(const SeriesRow& row);
 
-  // Appends /snapshots/NNNNNN with NNNNNN = the number of snapshots already in the file.
-  // InvalidArgument when the span sizes disagree (3N, N, N, 3N).
+  // Appends /snapshots/NNNNNN with NNNNNN = the number of snapshots already in the file, with
+  // the vessel's and the bins' vertices in the snapshot's vessel poses when the file has them.
+  // InvalidArgument when the span sizes disagree (3N, N, N, 3N; 0 or one pose per part).
   absl::Status AppendSnapshot(const SnapshotView& snapshot);
+
+  // Replaces /measurements with these, in this order. InvalidArgument for an empty or repeated
+  // name, or sample_times_s neither empty nor one per sample.
+  absl::Status WriteMeasurements(std::span<const MeasurementRecord> measurements);
+  // Writes /kind_series/<series.name>, replacing one of that name. InvalidArgument for an
+  // empty or repeated name, or columns of different lengths.
+  absl::Status WriteNamedSeries(const NamedSeries& series);
 
   // Drops series rows and snapshots with time_s > time_s (resuming from a checkpoint).
   absl::Status TruncateAfter(double time_s);
@@ -183,6 +239,8 @@ class ResultsWriter {
   int64_t vessel_triangles() const { return vessel_triangles_; }
   int64_t bin_surface_vertices() const { return bin_surface_vertices_; }
   int64_t bin_surface_triangles() const { return bin_surface_triangles_; }
+  int vessel_parts() const { return vessel_parts_; }  // 0: no vessel
+  bool blend_series() const { return blend_series_; }
   int64_t series_rows() const { return series_rows_; }
   const std::vector<SnapshotInfo>& snapshots() const { return snapshots_; }
 
@@ -190,6 +248,10 @@ class ResultsWriter {
   ResultsWriter() = default;
   absl::Status CreateLayout(const WriterOptions& options);
   absl::Status WriteVessel(const VesselRecord& vessel);
+  // Keeps the vessel's rest geometry for the snapshots' posed vertices.
+  absl::Status SetVesselGeometry(std::vector<double> vertices_m,
+                                 const std::vector<int32_t>& triangles,
+                                 std::vector<int32_t> triangle_part, int parts);
   absl::Status WriteBins(const std::vector<std::string>& names,
                          const std::vector<BinCylinder>& bins);
   absl::Status LoadLayout();
@@ -197,8 +259,15 @@ class ResultsWriter {
   std::string h5_path_;
   std::string xdmf_path_;
   int64_t file_ = -1;  // hid_t, kept as int64_t to keep HDF5 headers out of this one
+  bool blend_series_ = true;
   int n_bins_ = 0;
   int deflate_level_ = 0;
+  int vessel_parts_ = 0;
+  // Rest geometry the snapshots' posed vertices are made of.
+  std::vector<double> vessel_rest_vertices_m_;
+  std::vector<int32_t> vessel_part_of_triangle_;
+  std::vector<int32_t> vessel_part_of_vertex_;
+  std::vector<double> bin_surface_rest_vertices_m_;
   int64_t series_rows_ = 0;
   int64_t vessel_vertices_ = 0;
   int64_t vessel_triangles_ = 0;
@@ -209,8 +278,12 @@ class ResultsWriter {
 
 // Readers: each opens the file read-only, reads, and closes it.
 absl::StatusOr<RunMetadata> ReadRunMetadata(const std::string& h5_path);
+// Both empty for a file without a blend series (a bulk-test or simulation job, format 3).
 absl::StatusOr<std::vector<std::string>> ReadBinNames(const std::string& h5_path);
 absl::StatusOr<std::vector<SeriesRow>> ReadSeries(const std::string& h5_path);
+// In the order written; empty for a file without them (a blending job, format 1 or 2).
+absl::StatusOr<std::vector<MeasurementRecord>> ReadMeasurements(const std::string& h5_path);
+absl::StatusOr<std::vector<NamedSeries>> ReadNamedSeries(const std::string& h5_path);
 absl::StatusOr<std::vector<SnapshotInfo>> ListSnapshots(const std::string& h5_path);
 // NotFound when /snapshots/NNNNNN does not exist.
 absl::StatusOr<Snapshot> ReadSnapshot(const std::string& h5_path, int32_t index);
@@ -237,12 +310,18 @@ struct XdmfContents {
   int64_t vessel_triangles = 0;
   int64_t bin_surface_vertices = 0;
   int64_t bin_surface_triangles = 0;
+  // The snapshots hold the vessel's and the bins' posed vertices (format 3), and the vessel
+  // has /vessel/triangle_part.
+  bool posed = false;
 };
 
 // The XDMF 3 text: a temporal collection "particles" of Polyvertex grids whose DataItems
-// reference `h5_file_name:/snapshots/NNNNNN/<dataset>`, and static Triangle grids "vessel"
-// (/vessel) and "bins" (/bins/surface_*, cell attribute bin_index). h5_file_name as written,
-// normally the bare file name, since the XDMF file lies beside the HDF5 file.
+// reference `h5_file_name:/snapshots/NNNNNN/<dataset>`, and the Triangle grids "vessel"
+// (/vessel, cell attribute part) and "bins" (/bins/surface_*, cell attribute bin_index): with
+// `posed` and snapshots, temporal collections with each snapshot's posed vertices
+// (/snapshots/NNNNNN/vessel_vertices_m, bin_surface_vertices_m); else static, at rest.
+// h5_file_name as written, normally the bare file name, since the XDMF file lies beside the
+// HDF5 file.
 std::string BuildXdmf(const std::string& h5_file_name, const XdmfContents& contents);
 
 }  // namespace blendsim::results
