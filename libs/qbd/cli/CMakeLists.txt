@@ -1,6 +1,7 @@
 # blendsim_qbd_cli: the `qbd` command group (AddQbdCommands) that the blendsim client
 # registers; blendsim-qbd runs it on its own for development and the CLI tests below.
 add_library(blendsim_qbd_cli STATIC
+  src/blocked_fit.cc
   src/carr_command.cc
   src/cli.cc
   src/design_command.cc
@@ -10,10 +11,13 @@ add_library(blendsim_qbd_cli STATIC
   src/fit_report.cc
   src/fmea_command.cc
   src/json.cc
+  src/mixture_fit.cc
   src/optimize_command.cc
   src/par_command.cc
+  src/schema_command.cc
   src/space_command.cc
   src/study.cc
+  src/study_schema.cc
   src/table_io.cc
   src/text_table.cc
   src/validate_command.cc)
@@ -35,9 +39,12 @@ set_property(GLOBAL APPEND PROPERTY BLENDSIM_UNIT_TEST_TARGETS blendsim-qbd)
 set(QBD_STUDY ${PROJECT_SOURCE_DIR}/examples/data/study)
 set(QBD_FACTORS --factor fill_level_pct:30:70 --factor speed_rpm:15:25 --factor time_min:9:24)
 function(qbd_cli_test name)
-  cmake_parse_arguments(ARG "" "RC;FILE" "ARGS;EXPECT" ${ARGN})
+  cmake_parse_arguments(ARG "" "RC;FILE;LABEL" "ARGS;EXPECT" ${ARGN})
   if(NOT DEFINED ARG_RC)
     set(ARG_RC 0)
+  endif()
+  if(NOT DEFINED ARG_LABEL)
+    set(ARG_LABEL unit)
   endif()
   # Lists travel to the script joined with "@@" (a ";" would split the -D argument).
   string(REPLACE ";" "@@" args "${ARG_ARGS}")
@@ -46,7 +53,7 @@ function(qbd_cli_test name)
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:blendsim-qbd> "-DARGS=${args}"
                    "-DEXPECT=${expect}" -DRC=${ARG_RC} -DFILE=${ARG_FILE}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_output.cmake)
-  set_tests_properties(qbd.cli.${name} PROPERTIES LABELS unit TIMEOUT 120)
+  set_tests_properties(qbd.cli.${name} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 120)
 endfunction()
 
 qbd_cli_test(fit_eq11_table4_drug_content
@@ -199,9 +206,15 @@ qbd_cli_test(fit_plot_dir_writes_diagnostics_contour_surface_perturbation_intera
          "reference point [(]fill level [[]%[]] = 50, speed [[]rpm[]] = 20, time [[]min[]] = 24[)]"
          "figure: [^\n]*drug_content_pct-interaction[.]png\n  Interaction: predicted drug content [[]%[]] against fill level [[]%[]] with speed [[]rpm[]] at its low [(]15, blue[)] and high [(]25, red[)]"
   FILE ${CMAKE_CURRENT_BINARY_DIR}/fit_figures/drug_content_pct-interaction.png)
-qbd_cli_test(plot_extension_not_png_is_refused_with_exit_3
+qbd_cli_test(plot_extension_not_png_svg_pdf_is_refused_with_exit_3
+  ARGS qbd space --study ${QBD_STUDY}/study.yaml --plot ${CMAKE_CURRENT_BINARY_DIR}/space.jpg
+  RC 3 EXPECT "blendsim qbd space: --plot: cannot write '[^']*space[.]jpg': extension [.]jpg not supported; allowed extensions: [.]png, [.]svg, [.]pdf")
+qbd_cli_test(space_plot_as_svg LABEL integration
   ARGS qbd space --study ${QBD_STUDY}/study.yaml --plot ${CMAKE_CURRENT_BINARY_DIR}/space.svg
-  RC 3 EXPECT "blendsim qbd space: --plot: cannot write '[^']*space[.]svg': extension [.]svg not supported; allowed extensions: [.]png")
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/space.svg EXPECT "figure: [^\n]*space[.]svg")
+qbd_cli_test(fmea_pareto_as_pdf LABEL integration
+  ARGS qbd fmea ${QBD_STUDY}/table2_fmea.csv --plot ${CMAKE_CURRENT_BINARY_DIR}/pareto.pdf
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/pareto.pdf)
 qbd_cli_test(study_file_labels_name_the_figure_axes
   ARGS qbd fit ${QBD_STUDY}/table3_box_behnken.csv
        --study ${CMAKE_CURRENT_SOURCE_DIR}/tests/labelled_study.yaml --response cu_pct
@@ -331,3 +344,79 @@ qbd_cli_test(design_too_few_optimal_runs_is_refused_with_exit_3
 qbd_cli_test(design_component_bounds_are_checked
   ARGS qbd design --type simplex-lattice --component a:0.6:1 --component b:0.5:1
   RC 3 EXPECT "--component: the lower bounds of the components sum to 1[.]1")
+
+# Mixture and blocked fits from a study file (label integration). Reference values: the
+# published ones (Cornell 2002 sec. 2.7; Montgomery, Design and Analysis of Experiments,
+# Example 7.2) and R's lm (../tests/reference/fit_kinds.R, its output fit_kinds.out).
+set(QBD_FIT_DATA ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
+qbd_cli_test(fit_mixture_cornell_yarn_elongation LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/yarn_elongation.yaml --predict 0.5,0,0.5
+  EXPECT "Scheffé mixture model x1 [+] x2 [+] x3 [+] x1x2 [+] x1x3 [+] x2x3 [(]no intercept[)]"
+         "\nx1 +11[.]7000 +0[.]6037 +- +- " "\nx1x2 +19[.]0000 +2[.]6082 +7[.]28 +<0[.]0001"
+         "\nx2x3 +-9[.]6000 +2[.]6082 +-3[.]68 +0[.]0051"
+         "Linear Mixture +50[.]9200 +2 " "Model +128[.]2960 +5 " "Residual +6[.]5600 +9 "
+         "Cor Total +134[.]8560 +14" "R-squared +0[.]9514" "Adj R-squared +0[.]9243"
+         "Pred R-squared +0[.]8643" "PRESS +18[.]2950" "Adeq precision +13[.]890"
+         "\n10 +11[.]8000 +10[.]5000 +1[.]3000 +0[.]333 +1[.]865 +2[.]245 +0[.]290 "
+         "0[.]5,0,0[.]5 +16[.]9000 +0[.]4929 +15[.]7850 +18[.]0150 +14[.]6699 +19[.]1301")
+qbd_cli_test(fit_mixture_lower_bound_gives_the_same_pseudocomponent_model LABEL integration
+  ARGS qbd fit ${QBD_FIT_DATA}/yarn_elongation_shifted.csv --component polyethylene:0.1:1
+       --component polystyrene --component polypropylene --response elongation
+       --model quadratic --json --predict 0.55,0,0.45
+  EXPECT "\"kind\":\"mixture\"" "\"pseudocomponent_range\":0[.]9[,}]"
+         "\"term\":\"x1x2\",\"estimate\":19(,|[.]0000000000)"
+         "\"term\":\"x2x3\",\"estimate\":-9[.]6(,|0000000000)" "\"mean\":16[.]9(,|0000000000)")
+qbd_cli_test(fit_mixture_term_list_drops_x2x3 LABEL integration
+  ARGS qbd fit ${QBD_FIT_DATA}/yarn_elongation.csv --component polyethylene --component polystyrene
+       --component polypropylene --response elongation --model x1,x2,x3,x1x2,x1x3
+  EXPECT "x1 [+] x2 [+] x3 [+] x1x2 [+] x1x3 [(]no intercept[)]" "Residual +16[.]4343 +10 ")
+qbd_cli_test(fit_mixture_row_not_summing_to_one_is_refused LABEL integration RC 3
+  ARGS qbd fit ${QBD_FIT_DATA}/yarn_elongation.csv --component polyethylene --component polystyrene
+       --response elongation
+  EXPECT "yarn_elongation[.]csv row 8: the components sum to 0[.]5, not 1")
+qbd_cli_test(fit_mixture_refuses_stepwise LABEL integration RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/yarn_elongation.yaml --stepwise backward
+  EXPECT "--stepwise is not available for a mixture fit")
+qbd_cli_test(optimize_refuses_a_mixture_study LABEL integration RC 3
+  ARGS qbd optimize --study ${QBD_FIT_DATA}/yarn_elongation.yaml
+  EXPECT "components: mixture and blocked studies are fitted by `qbd fit` only")
+qbd_cli_test(fit_blocked_montgomery_filtration_two_blocks LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/filtration_two_blocks.yaml --predict 1,0,-1,1
+  EXPECT "16 runs in 2 blocks [(]column block[)]" "\nintercept +60[.]0625 +1[.]1413 "
+         "\nx1x3 +-9[.]0625 +1[.]1413 +-7[.]94 " "\n1 +8 +-9[.]3125" "\n2 +8 +9[.]3125"
+         "Block +1387[.]5625 +1 +1387[.]5625 +- +-" "Model +5535[.]8125 +5 "
+         "x1 +1870[.]5625 +1 +1870[.]5625 +89[.]76 " "x3 +390[.]0625 +1 "
+         "x4 +855[.]5625 +1 " "x1x3 +1314[.]0625 +1 " "x1x4 +1105[.]5625 +1 "
+         "Residual +187[.]5625 +9 +20[.]8403" "Cor Total +7110[.]9375 +15"
+         "R-squared +0[.]9672" "Adj R-squared +0[.]9490" "Pred R-squared +0[.]8964"
+         "PRESS +592[.]7901" "Adeq precision +24[.]838"
+         "1,0,-1,1 +90[.]6250 +2[.]7956 +84[.]3010 +96[.]9490 +78[.]5155 +102[.]7345")
+qbd_cli_test(fit_blocked_json_from_flags LABEL integration
+  ARGS qbd fit ${QBD_FIT_DATA}/filtration_two_blocks.csv --factor temperature:-1:1
+       --factor pressure:-1:1 --factor concentration:-1:1 --factor stir_rate:-1:1
+       --block-column block --response filtration_rate --model x1,x3,x4,x1x3,x1x4 --json
+  EXPECT "\"kind\":\"blocked\"" "\"block\":\"1\",\"runs\":8,\"effect\":-9[.]3125"
+         "\"source\":\"Block\",\"ss\":1387[.]5625" "\"pred_r_squared\":0[.]8964264750")
+qbd_cli_test(study_file_blocks_without_column_is_refused LABEL integration RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/bad_blocks.yaml
+  EXPECT "blocks[.]colum is not a field; did you mean column[?] [(]fields: column[)]")
+qbd_cli_test(design_evaluate_fds_plot LABEL integration
+  ARGS qbd design --type full --factors 3 --levels 2,2,2 --model linear --evaluate
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/fds.png
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/fds.png
+  EXPECT "fraction +0[.]00 +0[.]10 +0[.]20 +0[.]30 +0[.]40 +0[.]50 +0[.]60 +0[.]70 +0[.]80 +0[.]90 +1[.]00\n"
+         "figure: [^\n]*fds[.]png" "SPV = p = 4")
+qbd_cli_test(design_plot_without_evaluate_is_refused LABEL integration RC 3
+  ARGS qbd design --type bbd --factors 3 --plot ${CMAKE_CURRENT_BINARY_DIR}/fds.png
+  EXPECT "--plot draws the fraction-of-design-space curve of --evaluate: give --evaluate")
+qbd_cli_test(study_file_misspelt_field_names_the_path_and_the_nearest_field LABEL integration RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/misspelt_component.yaml
+  EXPECT "components[[]1[]][.]uper is not a field; did you mean upper[?] [(]fields: column, lower, upper[)]")
+qbd_cli_test(schema_prints_the_study_fields_the_reader_accepts LABEL integration
+  ARGS qbd schema
+  EXPECT "^[{]\"[$]schema\":\"https://json-schema[.]org/draft/2020-12/schema\""
+         "\"additionalProperties\":false"
+         "\"components\":[{][^{]*\"type\":\"array\",\"items\":[{]\"type\":\"object\""
+         "\"upper\":[{]\"description\":\"upper bound, fraction in [(]lower, 1. [(]default 1[)]\",\"type\":\"number\"[}]"
+         "\"range\":[{]\"description\":\"[^\"]*\",\"type\":\"array\",\"items\":[{]\"type\":\"number\"[}],\"minItems\":2,\"maxItems\":2"
+         "\"required\":.\"data\".")

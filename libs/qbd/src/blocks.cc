@@ -340,11 +340,45 @@ absl::StatusOr<BlockedFit> FitBlockedResponseSurface(const Eigen::MatrixXd& code
   fit.block_effects.push_back(last);
   fit.anova.push_back(AnovaRow{"Residual", ols.residual_ss, df_e, s2, kNaN, kNaN});
   fit.anova.push_back(AnovaRow{"Cor Total", ols.total_ss, n - 1, kNaN, kNaN, kNaN});
+  const double block_free_total = model_ss + ols.residual_ss;
+  fit.mean = ybar;
   fit.std_dev = ols.residual_sd;
-  fit.r_squared = model_ss / (model_ss + ols.residual_ss);
-  fit.adj_r_squared = 1.0 - s2 / ((model_ss + ols.residual_ss) / static_cast<double>(p - 1 + df_e));
+  fit.r_squared = model_ss / block_free_total;
+  fit.adj_r_squared = 1.0 - s2 / (block_free_total / static_cast<double>(p - 1 + df_e));
+  double press = 0;
+  for (int i = 0; i < n; ++i) {
+    const double one_minus_h = 1.0 - ols.leverage(i);
+    if (one_minus_h < 1e-12) {
+      press = kNaN;
+      break;
+    }
+    const double e = ols.residuals(i) / one_minus_h;
+    press += e * e;
+  }
+  fit.press = press;
+  fit.pred_r_squared = 1.0 - press / block_free_total;
+  fit.adequate_precision = (ols.fitted.maxCoeff() - ols.fitted.minCoeff()) /
+                           std::sqrt(ols.num_parameters * s2 / static_cast<double>(n));
   fit.ols = std::move(ols);
   return fit;
+}
+
+Prediction PredictBlocked(const BlockedFit& fit, const Eigen::VectorXd& coded_point,
+                          double confidence) {
+  const Eigen::VectorXd model_row = ModelRow(fit.terms, coded_point);
+  Eigen::VectorXd row = Eigen::VectorXd::Zero(fit.ols.num_parameters);
+  row.head(model_row.size()) = model_row;
+  Prediction p;
+  p.mean = row.dot(fit.ols.coefficients);
+  const double q = row.dot(fit.ols.unscaled_covariance * row);
+  const double s = fit.ols.residual_sd;
+  const double t = StudentTQuantile(0.5 + confidence / 2, fit.ols.residual_df);
+  p.se_mean = s * std::sqrt(q);
+  p.ci_low = p.mean - t * p.se_mean;
+  p.ci_high = p.mean + t * p.se_mean;
+  p.pi_low = p.mean - t * s * std::sqrt(1 + q);
+  p.pi_high = p.mean + t * s * std::sqrt(1 + q);
+  return p;
 }
 
 }  // namespace blendsim::qbd

@@ -2,21 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "absl/strings/str_format.h"
 
 namespace blendsim::qbd {
 
+FitStatistics StatisticsOf(const ResponseSurfaceFit& fit) {
+  const AnovaRow* model = fit.FindAnova("Model");
+  return FitStatistics{
+      .model_p = model != nullptr ? model->p_value : std::numeric_limits<double>::quiet_NaN(),
+      .residual_ss = fit.ols.residual_ss,
+      .total_ss = fit.ols.total_ss,
+      .adj_r_squared = fit.adj_r_squared,
+      .pred_r_squared = fit.pred_r_squared,
+      .adequate_precision = fit.adequate_precision};
+}
+
 std::vector<std::string> FitWarnings(const ResponseSurfaceFit& fit,
                                      const FitWarningOptions& options) {
+  return FitWarnings(StatisticsOf(fit), options);
+}
+
+std::vector<std::string> FitWarnings(const FitStatistics& fit, const FitWarningOptions& options) {
   std::vector<std::string> w;
-  const double residual_ss = fit.ols.residual_ss;
-  const bool exact = residual_ss <= options.exact_fit_ratio * fit.ols.total_ss;
-  const AnovaRow* model = fit.FindAnova("Model");
-  if (!exact && model != nullptr && model->p_value > options.alpha) {
+  const double residual_ss = fit.residual_ss;
+  const bool exact = residual_ss <= options.exact_fit_ratio * fit.total_ss;
+  if (!exact && fit.model_p > options.alpha) {
     w.push_back(absl::StrFormat(
-        "model p = %.4f > %g: the model explains the response no better than its mean",
-        model->p_value, options.alpha));
+        "model p = %.4f > %g: the model explains the response no better than its mean", fit.model_p,
+        options.alpha));
   }
   if (!exact && std::isfinite(fit.pred_r_squared)) {
     if (fit.pred_r_squared < 0) {
@@ -50,7 +66,13 @@ std::vector<std::string> FitWarnings(const ResponseSurfaceFit& fit,
 
 PredictionExtremes PredictionExtremesInBox(const ResponseSurfaceFit& fit, int points,
                                            Eigen::VectorXd lower, Eigen::VectorXd upper) {
-  const int k = fit.num_factors;
+  return PredictionExtremesInBox([&fit](const Eigen::VectorXd& x) { return PredictMean(fit, x); },
+                                 fit.num_factors, points, std::move(lower), std::move(upper));
+}
+
+PredictionExtremes PredictionExtremesInBox(
+    const std::function<double(const Eigen::VectorXd&)>& predict, int k, int points,
+    Eigen::VectorXd lower, Eigen::VectorXd upper) {
   if (lower.size() != k) lower = Eigen::VectorXd::Constant(k, -1.0);
   if (upper.size() != k) upper = Eigen::VectorXd::Constant(k, 1.0);
   points = std::max(points, 2);
@@ -64,7 +86,7 @@ PredictionExtremes PredictionExtremesInBox(const ResponseSurfaceFit& fit, int po
     for (int j = 0; j < k; ++j) {
       x(j) = lower(j) + (upper(j) - lower(j)) * index[j] / (points - 1);
     }
-    const double y = PredictMean(fit, x);
+    const double y = predict(x);
     if (y < e.min) {
       e.min = y;
       e.coded_min = x;

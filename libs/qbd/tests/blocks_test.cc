@@ -133,5 +133,51 @@ TEST(QbdBlockedFit, Table3DrugContentWithThreeBlocksAgainstR) {
   EXPECT_NEAR(fit->r_squared, 0.985731528788126, 1e-12);
 }
 
+// Montgomery, "Design and Analysis of Experiments", Example 7.2: the filtration-rate 2^4 of
+// Example 6.2 in two blocks with ABCD confounded, block 1 (ABCD = +1) 20 units lower. The
+// published ANOVA: Blocks 1387.5625, A 1870.5625, C 390.0625, D 855.5625, AC 1314.0625,
+// AD 1105.5625, Error 187.5625 on 9 df, Total 7110.9375. PRESS, predicted R^2, adequate
+// precision and the average-block prediction from R's lm (reference/fit_kinds.R).
+TEST(QbdBlockedFit, MontgomeryFiltrationInTwoBlocksConfoundingABCD) {
+  auto design = FullFactorial({2, 2, 2, 2});
+  ASSERT_TRUE(design.ok());
+  const Eigen::MatrixXd& x = design->coded;  // standard order: (1), a, b, ab, c, ...
+  const Eigen::VectorXd original =
+      (Eigen::VectorXd(16) << 45, 71, 48, 65, 68, 60, 80, 65, 43, 100, 45, 104, 75, 86, 70, 96)
+          .finished();
+  Eigen::VectorXd y = original;
+  std::vector<int> block;
+  for (int i = 0; i < 16; ++i) {
+    const bool first = x(i, 0) * x(i, 1) * x(i, 2) * x(i, 3) > 0;
+    block.push_back(first ? 1 : 2);
+    if (first) y(i) -= 20;
+  }
+  auto terms = ParseModel("x1,x3,x4,x1x3,x1x4", 4);
+  ASSERT_TRUE(terms.ok());
+  auto fit = FitBlockedResponseSurface(x, y, block, *terms);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  const std::pair<const char*, double> published[] = {
+      {"Block", 1387.5625}, {"x1", 1870.5625},   {"x3", 390.0625},       {"x4", 855.5625},
+      {"x1x3", 1314.0625},  {"x1x4", 1105.5625}, {"Residual", 187.5625}, {"Cor Total", 7110.9375}};
+  for (const auto& [source, ss] : published) {
+    ASSERT_NE(fit->FindAnova(source), nullptr) << source;
+    EXPECT_NEAR(fit->FindAnova(source)->sum_of_squares, ss, 1e-9) << source;
+  }
+  EXPECT_EQ(fit->FindAnova("Residual")->df, 9);
+  // The block effect is half the ABCD contrast: (ABCD effect 1.375 - 20) / 2.
+  EXPECT_NEAR(fit->block_effects[0], (1.375 - 20) / 2, 1e-12);
+  EXPECT_NEAR(fit->FindCoefficient("1")->estimate, original.mean() - 10, 1e-12);
+  EXPECT_NEAR(fit->r_squared, 0.967228689366, 1e-11);
+  EXPECT_NEAR(fit->adj_r_squared, 0.94902240568, 1e-10);
+  EXPECT_NEAR(fit->press, 592.790123457, 1e-8);
+  EXPECT_NEAR(fit->pred_r_squared, 0.896426475033, 1e-11);
+  EXPECT_NEAR(fit->adequate_precision, 24.8382207778, 1e-9);
+  const Prediction p = PredictBlocked(*fit, Eigen::Vector4d(1, 0, -1, 1));
+  EXPECT_NEAR(p.mean, 90.625, 1e-10);
+  EXPECT_NEAR(p.se_mean, 2.79555078056, 1e-10);
+  EXPECT_NEAR(p.ci_low, 84.3010247778, 1e-9);
+  EXPECT_NEAR(p.pi_high, 102.734490613, 1e-8);
+}
+
 }  // namespace
 }  // namespace blendsim::qbd

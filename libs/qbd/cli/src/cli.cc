@@ -14,6 +14,7 @@ void AddQbdCommands(CLI::App& app, int* exit_code) {
   cli::AddFmeaCommand(qbd, exit_code);
   cli::AddDesignCommand(qbd, exit_code);
   cli::AddFitCommand(qbd, exit_code);
+  cli::AddSchemaCommand(qbd, exit_code);
   cli::AddOptimizeCommand(qbd, exit_code);
   cli::AddDesirabilityCommand(qbd, exit_code);
   cli::AddSpaceCommand(qbd, exit_code);

@@ -10,6 +10,7 @@ namespace blendsim::qbd::cli {
 void AddFmeaCommand(CLI::App* qbd, int* exit_code);
 void AddDesignCommand(CLI::App* qbd, int* exit_code);
 void AddFitCommand(CLI::App* qbd, int* exit_code);
+void AddSchemaCommand(CLI::App* qbd, int* exit_code);
 void AddOptimizeCommand(CLI::App* qbd, int* exit_code);
 void AddDesirabilityCommand(CLI::App* qbd, int* exit_code);
 void AddSpaceCommand(CLI::App* qbd, int* exit_code);

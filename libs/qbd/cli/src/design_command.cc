@@ -25,9 +25,11 @@
 #include "blendsim/qbd/design_evaluation.h"
 #include "blendsim/qbd/mixture_design.h"
 #include "blendsim/qbd/optimal_design.h"
+#include "blendsim/qbd/plot.h"
 #include "blendsim/qbd/response_surface.h"
 #include "commands.h"
 #include "design_evaluation_report.h"
+#include "figures.h"
 #include "json.h"
 #include "study.h"
 #include "table_io.h"
@@ -68,6 +70,7 @@ struct DesignFlags {
   // Blocks and evaluation.
   int blocks = 1;
   bool evaluate = false;
+  std::string plot;  // FDS figure
   double signal_to_noise = 2;
   double significance = 0.05;
 };
@@ -149,7 +152,7 @@ EvaluationOptions EvaluationFlags(const DesignFlags& f) {
   EvaluationOptions o;
   o.signal_to_noise = f.signal_to_noise;
   o.alpha = f.significance;
-  o.fds_fractions = 11;
+  o.fds_fractions = 101;  // the figure's curve; the text and JSON show every tenth
   return o;
 }
 
@@ -650,6 +653,13 @@ absl::Status RunDesign(const DesignFlags& f) {
         absl::StrCat("--type must be ", kTypes, ", got '", f.type, "'"));
   }
   BLENDSIM_RETURN_IF_ERROR(CheckRange("--blocks", f.blocks, 1, 64));
+  if (!f.plot.empty()) {
+    BLENDSIM_RETURN_IF_ERROR(plot::CheckPlotPath(f.plot, "--plot"));
+    if (!f.evaluate) {
+      return absl::InvalidArgumentError(
+          "--plot draws the fraction-of-design-space curve of --evaluate: give --evaluate");
+    }
+  }
   if (f.runs < 0) return CheckRange("--runs", f.runs, 1, 10000);
   if (!IsOptimal(f.type) && (!f.candidates.empty() || !f.constraints.empty())) {
     return absl::InvalidArgumentError(
@@ -668,12 +678,29 @@ absl::Status RunDesign(const DesignFlags& f) {
     out = ClassicDesign(f);
   }
   if (!out.ok()) return out.status();
+  std::optional<plot::FigureContents> figure;
+  if (!f.plot.empty()) {
+    const DesignEvaluation& e = out->evaluation->evaluation;
+    plot::FdsPlot fds;
+    fds.title = absl::StrCat("Fraction of design space: ", f.type, ", ", e.runs, " runs, model ",
+                             out->evaluation->model);
+    for (const FdsPoint& p : e.fds) {
+      fds.fraction.push_back(p.fraction);
+      fds.spv.push_back(p.spv);
+    }
+    fds.parameters = e.parameters;
+    BLENDSIM_ASSIGN_OR_RETURN(figure, plot::FdsPng(fds, f.plot));
+  }
   if (f.json) {
     PrintJson(*out);
   } else if (f.csv) {
     PrintCsv(*out);
   } else {
     PrintText(*out);
+    if (figure) {
+      std::cout << "\n";
+      PrintFigure(std::cout, *figure);
+    }
   }
   return absl::OkStatus();
 }
@@ -730,6 +757,9 @@ void AddDesignCommand(CLI::App* qbd, int* exit_code) {
   cmd->add_flag("--evaluate", f->evaluate,
                 "print efficiencies, VIF, power per term and the fraction-of-design-space "
                 "quantiles for --model");
+  cmd->add_option("--plot", f->plot,
+                  "with --evaluate: write the fraction-of-design-space curve to FILE.png, .svg or "
+                  ".pdf (caption in FILE.txt)");
   cmd->add_option("--signal-to-noise", f->signal_to_noise,
                   "delta / sigma for the power of --evaluate (default 2)");
   cmd->add_option("--significance", f->significance,

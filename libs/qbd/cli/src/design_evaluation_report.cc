@@ -8,6 +8,19 @@
 #include "text_table.h"
 
 namespace blendsim::qbd::cli {
+namespace {
+
+// The FDS points at fractions 0, 0.1, ..., 1 (the curve holds more for the figure).
+std::vector<FdsPoint> TenthsOf(const std::vector<FdsPoint>& fds) {
+  std::vector<FdsPoint> tenths;
+  for (const FdsPoint& p : fds) {
+    const double scaled = 10 * p.fraction;
+    if (std::abs(scaled - std::round(scaled)) < 1e-9) tenths.push_back(p);
+  }
+  return tenths;
+}
+
+}  // namespace
 
 void PrintEvaluation(const EvaluationReport& report, std::ostream& out) {
   const DesignEvaluation& e = report.evaluation;
@@ -38,7 +51,7 @@ void PrintEvaluation(const EvaluationReport& report, std::ostream& out) {
   t.Print(out);
   out << "Fraction of design space (scaled prediction variance not exceeded on that fraction)\n";
   std::vector<std::string> header = {"fraction"}, values = {"SPV"};
-  for (const FdsPoint& p : e.fds) {
+  for (const FdsPoint& p : TenthsOf(e.fds)) {
     header.push_back(Fixed(p.fraction, 2));
     values.push_back(Fixed(p.spv, 3));
   }
@@ -99,7 +112,7 @@ void EvaluationJson(const EvaluationReport& report, Json& j) {
         .EndObject();
   }
   j.EndArray().Key("fds").BeginArray();
-  for (const FdsPoint& p : e.fds) {
+  for (const FdsPoint& p : TenthsOf(e.fds)) {
     j.BeginObject().Key("fraction").Number(p.fraction).Key("spv").Number(p.spv).EndObject();
   }
   j.EndArray().EndObject();

@@ -25,6 +25,7 @@
 #include "blendsim/qbd/stepwise.h"
 #include "commands.h"
 #include "figures.h"
+#include "fit_kinds.h"
 #include "fit_report.h"
 #include "json.h"
 #include "study.h"
@@ -54,6 +55,16 @@ struct FitFlags {
   std::string diagnostic_plots;  // file prefix
 };
 
+FitStatisticsRow StatisticsRow(const ResponseSurfaceFit& fit) {
+  return FitStatisticsRow{.std_dev = fit.std_dev,
+                          .mean = fit.mean,
+                          .r_squared = fit.r_squared,
+                          .adj_r_squared = fit.adj_r_squared,
+                          .pred_r_squared = fit.pred_r_squared,
+                          .press = fit.press,
+                          .adequate_precision = fit.adequate_precision};
+}
+
 void PrintFit(const Study& study, const ResponseSpec& response, const ResponseSurfaceFit& fit,
               int digits, const std::vector<std::string>& warnings) {
   std::cout << "Response " << response.column << ": " << ModelText(fit) << " (coded units), "
@@ -64,34 +75,12 @@ void PrintFit(const Study& study, const ResponseSpec& response, const ResponseSu
                                  study.factors[j].low, study.factors[j].high);
   }
   std::cout << "\n\nCoefficients\n";
-  const int ci = static_cast<int>(std::lround(100 * fit.confidence));
-  TextTable c({"term", "estimate", "std err", "t", "p", absl::StrCat(ci, "% CI low"),
-               absl::StrCat(ci, "% CI high"), "VIF"});
-  for (const CoefficientRow& r : fit.coefficients) {
-    c.Add({r.term == "1" ? "intercept" : r.term, Fixed(r.estimate, digits),
-           Fixed(r.standard_error, digits), Fixed(r.t_value, 2), PValue(r.p_value),
-           Fixed(r.ci_low, digits), Fixed(r.ci_high, digits), Fixed(r.vif, 2)});
-  }
-  c.Print(std::cout);
+  cli::PrintCoefficients(std::cout, fit.coefficients, fit.confidence, digits, /*with_vif=*/true);
   cli::PrintEquations(std::cout, response.column, fit, study.factors, digits);
   std::cout << "\nANOVA (Type III partial sums of squares)\n";
-  TextTable a({"source", "SS", "df", "MS", "F", "p"});
-  for (const AnovaRow& r : fit.anova) {
-    a.Add({r.source, Fixed(r.sum_of_squares, digits), absl::StrCat(r.df),
-           Fixed(r.mean_square, digits), Fixed(r.f_value, 2), PValue(r.p_value)});
-  }
-  a.Print(std::cout);
+  cli::PrintAnova(std::cout, fit.anova, digits);
   std::cout << "\n";
-  TextTable s({"statistic", "value"});
-  s.Add({"Std. dev.", Fixed(fit.std_dev, 4)});
-  s.Add({"Mean", Fixed(fit.mean, 4)});
-  s.Add({"C.V. %", Fixed(fit.cv_percent, 2)});
-  s.Add({"R-squared", Fixed(fit.r_squared, 4)});
-  s.Add({"Adj R-squared", Fixed(fit.adj_r_squared, 4)});
-  s.Add({"Pred R-squared", Fixed(fit.pred_r_squared, 4)});
-  s.Add({"PRESS", Fixed(fit.press, 4)});
-  s.Add({"Adeq precision", Fixed(fit.adequate_precision, 3)});
-  s.Print(std::cout);
+  cli::PrintStatistics(std::cout, StatisticsRow(fit));
   cli::PrintDiagnostics(std::cout, Diagnose(fit.ols), RunLabels(study.data), digits);
   if (!warnings.empty()) std::cout << "\n";
   cli::PrintWarnings(std::cout, warnings);
@@ -103,63 +92,10 @@ void JsonFit(Json& j, const Study& study, const ResponseSpec& response,
   std::vector<std::string> terms;
   for (const Term& t : fit.terms) terms.push_back(TermName(t));
   j.Key("terms").Strings(terms).Key("confidence").Number(fit.confidence);
-  j.Key("coefficients").BeginArray();
-  for (const CoefficientRow& r : fit.coefficients) {
-    j.BeginObject()
-        .Key("term")
-        .String(r.term)
-        .Key("estimate")
-        .Number(r.estimate)
-        .Key("std_error")
-        .Number(r.standard_error)
-        .Key("t")
-        .Number(r.t_value)
-        .Key("p")
-        .Number(r.p_value)
-        .Key("ci_low")
-        .Number(r.ci_low)
-        .Key("ci_high")
-        .Number(r.ci_high)
-        .Key("vif")
-        .Number(r.vif)
-        .EndObject();
-  }
-  j.EndArray();
+  cli::JsonCoefficients(j, fit.coefficients);
   cli::JsonEquations(j, fit, study.factors);
-  j.Key("anova").BeginArray();
-  for (const AnovaRow& r : fit.anova) {
-    j.BeginObject()
-        .Key("source")
-        .String(r.source)
-        .Key("ss")
-        .Number(r.sum_of_squares)
-        .Key("df")
-        .Int(r.df)
-        .Key("ms")
-        .Number(r.mean_square)
-        .Key("f")
-        .Number(r.f_value)
-        .Key("p")
-        .Number(r.p_value)
-        .EndObject();
-  }
-  j.EndArray()
-      .Key("std_dev")
-      .Number(fit.std_dev)
-      .Key("mean")
-      .Number(fit.mean)
-      .Key("cv_percent")
-      .Number(fit.cv_percent)
-      .Key("r_squared")
-      .Number(fit.r_squared)
-      .Key("adj_r_squared")
-      .Number(fit.adj_r_squared)
-      .Key("pred_r_squared")
-      .Number(fit.pred_r_squared)
-      .Key("press")
-      .Number(fit.press)
-      .Key("adequate_precision")
-      .Number(fit.adequate_precision);
+  cli::JsonAnova(j, fit.anova);
+  cli::JsonStatistics(j, StatisticsRow(fit));
   cli::JsonDiagnostics(j, Diagnose(fit.ols), RunLabels(study.data));
   j.Key("warnings").Strings(warnings);
 }
@@ -236,6 +172,36 @@ absl::Status WriteFitFigures(const FitFlags& f, const Study& study, const Eigen:
   return absl::OkStatus();
 }
 
+// A mixture or blocked study: the flags those fits do not take are refused by name.
+absl::Status RunOtherFit(const FitFlags& f, const Study& study,
+                         const std::vector<ResponseSpec>& responses) {
+  const std::string kind = study.components.empty() ? "a blocked" : "a mixture";
+  const std::pair<bool, const char*> unsupported[] = {{!f.choice.stepwise.empty(), "--stepwise"},
+                                                      {f.choice.eliminate > 0, "--eliminate"},
+                                                      {f.summary, "--summary"},
+                                                      {f.box_cox, "--boxcox"},
+                                                      {f.transform != "none", "--transform"},
+                                                      {f.lambda.has_value(), "--lambda"},
+                                                      {!f.plot.empty(), "--plot"},
+                                                      {!f.plot_dir.empty(), "--plot-dir"}};
+  for (const auto& [given, flag] : unsupported) {
+    if (given) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, " is not available for ", kind,
+                       " fit (it takes --predict, --physical, --confidence, --digits, --json and "
+                       "--diagnostic-plots)"));
+    }
+  }
+  const FitOutputOptions o{.predict = f.predict,
+                           .digits = f.digits,
+                           .json = f.json,
+                           .confidence = f.choice.confidence,
+                           .physical = f.physical,
+                           .diagnostic_plots = f.diagnostic_plots};
+  return study.components.empty() ? RunBlockedFit(study, responses, o)
+                                  : RunMixtureFit(study, responses, o);
+}
+
 absl::Status RunFit(const FitFlags& f) {
   if (!f.plot.empty()) BLENDSIM_RETURN_IF_ERROR(plot::CheckPlotPath(f.plot, "--plot"));
   if (!f.plot_dir.empty()) BLENDSIM_RETURN_IF_ERROR(MakePlotDir(f.plot_dir, "--plot-dir"));
@@ -255,6 +221,9 @@ absl::Status RunFit(const FitFlags& f) {
   }
   if (f.digits < 0 || f.digits > 12) {
     return absl::InvalidArgumentError(absl::StrCat("--digits must be in [0, 12], got ", f.digits));
+  }
+  if (!study.components.empty() || !study.block_column.empty()) {
+    return RunOtherFit(f, study, responses);
   }
   BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
   std::vector<Eigen::VectorXd> points;
@@ -419,6 +388,13 @@ void AddFitCommand(CLI::App* qbd, int* exit_code) {
       "precision, predictions");
   AddStudyFlags(cmd, &f->study, "");
   cmd->add_option("--response", f->response, "response column to fit");
+  cmd->add_option("--component", f->study.components,
+                  "mixture component COLUMN[:LOW:HIGH] (fractions summing to 1, default 0:1), "
+                  "once per component: a Scheffé fit (--model linear | quadratic | special-cubic "
+                  "| terms over x1..xq and process factors z1..zr); --factor then gives the "
+                  "process factors");
+  cmd->add_option("--block-column", f->study.block_column,
+                  "data column naming each run's block: the fit gets a block effect");
   cmd->add_option("--model", f->model,
                   "linear | 2fi | quadratic | term list such as x1,x2,x3,x1x2,x2x3");
   AddFitChoice(cmd, &f->choice);
@@ -445,10 +421,11 @@ void AddFitCommand(CLI::App* qbd, int* exit_code) {
                 "first the fit summary: sequential SS, lack of fit and R2 of the linear, 2FI, "
                 "quadratic and cubic models, and the suggested order");
   cmd->add_flag("--json", f->json, "print JSON");
-  cmd->add_option("--plot", f->plot,
-                  "write FILE.png: contour of the (first) response over --axes at --at with its "
-                  "specification limits and design space, the design runs marked; caption in "
-                  "FILE.txt");
+  cmd->add_option(
+      "--plot", f->plot,
+      "write FILE.png, .svg or .pdf: contour of the (first) response over --axes at --at with its "
+      "specification limits and design space, the design runs marked; caption in "
+      "FILE.txt");
   cmd->add_option("--plot-dir", f->plot_dir,
                   "write into DIR, per response COLUMN: the diagnostic plots (COLUMN-normal, "
                   "-residuals-predicted, -residuals-run, -predicted-actual, -boxcox with "

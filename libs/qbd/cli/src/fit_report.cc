@@ -31,6 +31,122 @@ bool BeyondLimits(const RunDiagnostic& r) {
 
 }  // namespace
 
+void PrintCoefficients(std::ostream& out, const std::vector<CoefficientRow>& rows,
+                       double confidence, int digits, bool with_vif) {
+  const int ci = static_cast<int>(std::lround(100 * confidence));
+  std::vector<std::string> header = {"term",
+                                     "estimate",
+                                     "std err",
+                                     "t",
+                                     "p",
+                                     absl::StrCat(ci, "% CI low"),
+                                     absl::StrCat(ci, "% CI high")};
+  if (with_vif) header.push_back("VIF");
+  TextTable c(header);
+  for (const CoefficientRow& r : rows) {
+    std::vector<std::string> row = {r.term == "1" ? "intercept" : r.term,
+                                    Fixed(r.estimate, digits),
+                                    Fixed(r.standard_error, digits),
+                                    Fixed(r.t_value, 2),
+                                    PValue(r.p_value),
+                                    Fixed(r.ci_low, digits),
+                                    Fixed(r.ci_high, digits)};
+    if (with_vif) row.push_back(Fixed(r.vif, 2));
+    c.Add(row);
+  }
+  c.Print(out);
+}
+
+void PrintAnova(std::ostream& out, const std::vector<AnovaRow>& rows, int digits) {
+  TextTable a({"source", "SS", "df", "MS", "F", "p"});
+  for (const AnovaRow& r : rows) {
+    a.Add({r.source, Fixed(r.sum_of_squares, digits), absl::StrCat(r.df),
+           Fixed(r.mean_square, digits), Fixed(r.f_value, 2), PValue(r.p_value)});
+  }
+  a.Print(out);
+}
+
+void JsonCoefficients(Json& j, const std::vector<CoefficientRow>& rows) {
+  j.Key("coefficients").BeginArray();
+  for (const CoefficientRow& r : rows) {
+    j.BeginObject().Key("term").String(r.term).Key("estimate").Number(r.estimate);
+    j.Key("std_error").Number(r.standard_error).Key("t").Number(r.t_value);
+    j.Key("p").Number(r.p_value).Key("ci_low").Number(r.ci_low);
+    j.Key("ci_high").Number(r.ci_high).Key("vif").Number(r.vif).EndObject();
+  }
+  j.EndArray();
+}
+
+void JsonAnova(Json& j, const std::vector<AnovaRow>& rows) {
+  j.Key("anova").BeginArray();
+  for (const AnovaRow& r : rows) {
+    j.BeginObject().Key("source").String(r.source).Key("ss").Number(r.sum_of_squares);
+    j.Key("df").Int(r.df).Key("ms").Number(r.mean_square).Key("f").Number(r.f_value);
+    j.Key("p").Number(r.p_value).EndObject();
+  }
+  j.EndArray();
+}
+
+std::string EquationText(const std::vector<CoefficientRow>& rows, int digits) {
+  std::string text;
+  for (const CoefficientRow& r : rows) {
+    const std::string value = absl::StrFormat("%.*f", digits, std::abs(r.estimate));
+    const std::string term = r.term == "1" ? value : absl::StrCat(value, " ", r.term);
+    if (text.empty()) {
+      text = r.estimate < 0 ? "-" + term : term;
+    } else {
+      absl::StrAppend(&text, r.estimate < 0 ? " - " : " + ", term);
+    }
+  }
+  return text;
+}
+
+void PrintPredictions(std::ostream& out, const std::vector<std::string>& at,
+                      const std::vector<Prediction>& predictions, double confidence, int digits) {
+  if (predictions.empty()) return;
+  out << "\nPredictions (" << std::lround(100 * confidence) << "% intervals)\n";
+  TextTable t({"point", "mean", "se", "CI low", "CI high", "PI low", "PI high"});
+  for (size_t p = 0; p < predictions.size(); ++p) {
+    const Prediction& pr = predictions[p];
+    t.Add({at[p], Fixed(pr.mean, digits), Fixed(pr.se_mean, digits), Fixed(pr.ci_low, digits),
+           Fixed(pr.ci_high, digits), Fixed(pr.pi_low, digits), Fixed(pr.pi_high, digits)});
+  }
+  t.Print(out);
+}
+
+void JsonPredictions(Json& j, const std::vector<std::string>& at,
+                     const std::vector<Prediction>& predictions) {
+  j.Key("predictions").BeginArray();
+  for (size_t p = 0; p < predictions.size(); ++p) {
+    const Prediction& pr = predictions[p];
+    j.BeginObject().Key("at").String(at[p]).Key("mean").Number(pr.mean);
+    j.Key("se_mean").Number(pr.se_mean).Key("ci_low").Number(pr.ci_low);
+    j.Key("ci_high").Number(pr.ci_high).Key("pi_low").Number(pr.pi_low);
+    j.Key("pi_high").Number(pr.pi_high).EndObject();
+  }
+  j.EndArray();
+}
+
+void PrintStatistics(std::ostream& out, const FitStatisticsRow& s) {
+  TextTable t({"statistic", "value"});
+  t.Add({"Std. dev.", Fixed(s.std_dev, 4)});
+  t.Add({"Mean", Fixed(s.mean, 4)});
+  t.Add({"C.V. %", Fixed(100 * s.std_dev / s.mean, 2)});
+  t.Add({"R-squared", Fixed(s.r_squared, 4)});
+  t.Add({"Adj R-squared", Fixed(s.adj_r_squared, 4)});
+  t.Add({"Pred R-squared", Fixed(s.pred_r_squared, 4)});
+  t.Add({"PRESS", Fixed(s.press, 4)});
+  t.Add({"Adeq precision", Fixed(s.adequate_precision, 3)});
+  t.Print(out);
+}
+
+void JsonStatistics(Json& j, const FitStatisticsRow& s) {
+  j.Key("std_dev").Number(s.std_dev).Key("mean").Number(s.mean);
+  j.Key("cv_percent").Number(100 * s.std_dev / s.mean).Key("r_squared").Number(s.r_squared);
+  j.Key("adj_r_squared").Number(s.adj_r_squared).Key("pred_r_squared").Number(s.pred_r_squared);
+  j.Key("press").Number(s.press).Key("adequate_precision").Number(s.adequate_precision);
+}
+
 void PrintDiagnostics(std::ostream& out, const FitDiagnostics& d,
                       const std::vector<std::string>& run_labels, int digits) {
   out << "\nDiagnostics per run (studentized residuals: internal r = e / (s sqrt(1 - h)), "
@@ -256,13 +372,23 @@ std::vector<std::string> CollectFitWarnings(const std::string& response,
                                             const std::vector<Factor>& factors,
                                             const RangeChoice& range,
                                             const ResponseTransform& transform) {
-  std::vector<std::string> w = FitWarnings(fit);
+  return CollectFitWarnings(
+      response, StatisticsOf(fit), [&fit](const Eigen::VectorXd& x) { return PredictMean(fit, x); },
+      factors, range, transform);
+}
+
+std::vector<std::string> CollectFitWarnings(
+    const std::string& response, const FitStatistics& statistics,
+    const std::function<double(const Eigen::VectorXd&)>& predict,
+    const std::vector<Factor>& factors, const RangeChoice& range,
+    const ResponseTransform& transform) {
+  std::vector<std::string> w = FitWarnings(statistics);
   for (size_t j = 0; j < factors.size(); ++j) {
     if (factors[j].name == response) {
       w.push_back(absl::StrCat("the response ", response, " is also factor x", j + 1));
     }
   }
-  const PredictionExtremes e = PredictionExtremesInBox(fit);
+  const PredictionExtremes e = PredictionExtremesInBox(predict, static_cast<int>(factors.size()));
   auto at = [&](const Eigen::VectorXd& coded) {
     std::vector<std::string> v;
     const Eigen::MatrixXd actual = CodedToActual(coded.transpose(), factors);

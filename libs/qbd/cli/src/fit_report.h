@@ -3,6 +3,7 @@
 #ifndef BLENDSIM_QBD_CLI_FIT_REPORT_H_
 #define BLENDSIM_QBD_CLI_FIT_REPORT_H_
 
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -17,6 +18,31 @@
 #include "json.h"
 
 namespace blendsim::qbd::cli {
+
+// The coefficient table (term, estimate, std err, t, p, CI at `confidence`, and VIF where
+// with_vif) and the ANOVA table, as every kind of fit prints them; a NaN prints blank.
+void PrintCoefficients(std::ostream& out, const std::vector<CoefficientRow>& rows,
+                       double confidence, int digits, bool with_vif);
+void PrintAnova(std::ostream& out, const std::vector<AnovaRow>& rows, int digits);
+void JsonCoefficients(Json& j, const std::vector<CoefficientRow>& rows);
+void JsonAnova(Json& j, const std::vector<AnovaRow>& rows);
+// "11.7000 x1 + 9.4000 x2 - 9.6000 x2x3" from the rows' terms ("1" is the constant).
+std::string EquationText(const std::vector<CoefficientRow>& rows, int digits);
+// Std. dev., mean, R^2, adjusted and predicted R^2, PRESS, adequate precision (C.V. where
+// finite).
+struct FitStatisticsRow {
+  double std_dev = 0, mean = 0, r_squared = 0, adj_r_squared = 0, pred_r_squared = 0, press = 0,
+         adequate_precision = 0;
+};
+void PrintStatistics(std::ostream& out, const FitStatisticsRow& s);
+void JsonStatistics(Json& j, const FitStatisticsRow& s);
+
+// Predictions with their intervals, one row per point (`at` as the user wrote it); JSON adds
+// the key "predictions".
+void PrintPredictions(std::ostream& out, const std::vector<std::string>& at,
+                      const std::vector<Prediction>& predictions, double confidence, int digits);
+void JsonPredictions(Json& j, const std::vector<std::string>& at,
+                     const std::vector<Prediction>& predictions);
 
 // run_labels: one per run (the data's `run` column, else 1..n).
 void PrintDiagnostics(std::ostream& out, const FitDiagnostics& d,
@@ -54,6 +80,12 @@ std::vector<std::string> CollectFitWarnings(const std::string& response,
                                             const std::vector<Factor>& factors,
                                             const RangeChoice& range,
                                             const ResponseTransform& transform);
+// The same for a fit given by its statistics and its mean prediction at a coded point.
+std::vector<std::string> CollectFitWarnings(
+    const std::string& response, const FitStatistics& statistics,
+    const std::function<double(const Eigen::VectorXd&)>& predict,
+    const std::vector<Factor>& factors, const RangeChoice& range,
+    const ResponseTransform& transform);
 void PrintWarnings(std::ostream& out, const std::vector<std::string>& warnings);
 
 void PrintBoxCox(std::ostream& out, const std::string& response, const BoxCoxResult& r);

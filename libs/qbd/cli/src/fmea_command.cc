@@ -172,7 +172,7 @@ void AddFmeaCommand(CLI::App* qbd, int* exit_code) {
   cmd->add_option("--high-from", f->high_from, "lowest high-risk RPN (default 246)");
   cmd->add_option("--iqa", f->plot_iqa, "IQA to plot (default: overall chart)");
   cmd->add_flag("--json", f->json, "print JSON");
-  cmd->add_option("--plot", f->plot, "write the Pareto chart to FILE.png");
+  cmd->add_option("--plot", f->plot, "write the Pareto chart to FILE.png, .svg or .pdf");
   cmd->callback([f, exit_code] { Run("fmea", exit_code, [f] { return RunFmea(*f); }); });
 }
 

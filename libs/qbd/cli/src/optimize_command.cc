@@ -312,11 +312,12 @@ void AddOptimizeCommand(CLI::App* qbd, int* exit_code) {
                   "COLUMN:LOW:HIGH physical range of a response (a side may be empty); "
                   "default [0, inf) when every observation is >= 0; repeatable");
   cmd->add_flag("--json", f->json, "print JSON");
-  cmd->add_option("--plot", f->plot,
-                  "write FILE.png: overlay of every response's limits (specification limits "
-                  "where given, else the desirability bounds) over --axes through solution 1, "
-                  "the region meeting all shaded, the solutions and design runs marked; caption "
-                  "in FILE.txt");
+  cmd->add_option(
+      "--plot", f->plot,
+      "write FILE.png, .svg or .pdf: overlay of every response's limits (specification limits "
+      "where given, else the desirability bounds) over --axes through solution 1, "
+      "the region meeting all shaded, the solutions and design runs marked; caption "
+      "in FILE.txt");
   cmd->add_option("--axes", f->axes, "the two factors of the --plot overlay, e.g. 1,2");
   cmd->callback([f, exit_code] { Run("optimize", exit_code, [f] { return RunOptimize(*f); }); });
 }

@@ -286,11 +286,12 @@ void AddSpaceCommand(CLI::App* qbd, int* exit_code) {
   cmd->add_option("--failure-limit", f->failure_limit,
                   "operating space: failure probability below this (default 0.01)");
   cmd->add_flag("--json", f->json, "print JSON");
-  cmd->add_option("--plot", f->plot,
-                  "write FILE.png (caption in FILE.txt): with --monte-carlo the failure-"
-                  "probability map; else for one response its contour with the limits and the "
-                  "design space hatched, for several the overlay of their limits with the design "
-                  "space shaded");
+  cmd->add_option(
+      "--plot", f->plot,
+      "write FILE.png, .svg or .pdf (caption in FILE.txt): with --monte-carlo the failure-"
+      "probability map; else for one response its contour with the limits and the "
+      "design space hatched, for several the overlay of their limits with the design "
+      "space shaded");
   cmd->add_option("--set-point", f->set_points,
                   "mark a set point on the --plot figure: v1,v2,... or NAME=VALUE,... (actual "
                   "units); repeatable");

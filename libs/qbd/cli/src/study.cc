@@ -4,12 +4,14 @@
 #include <filesystem>
 #include <iostream>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "blendsim/common/status_macros.h"
+#include "study_schema.h"
 
 namespace blendsim::qbd::cli {
 
@@ -22,6 +24,20 @@ absl::StatusOr<Factor> ParseFactorFlag(const std::string& text) {
   BLENDSIM_ASSIGN_OR_RETURN(double low, ParseNumber(parts[1], "--factor " + parts[0] + " low"));
   BLENDSIM_ASSIGN_OR_RETURN(double high, ParseNumber(parts[2], "--factor " + parts[0] + " high"));
   return Factor{parts[0], low, high};
+}
+
+absl::StatusOr<MixtureComponent> ParseComponentFlag(const std::string& text) {
+  const std::vector<std::string> parts = absl::StrSplit(text, ':');
+  if ((parts.size() != 1 && parts.size() != 3) || parts[0].empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--component '", text, "': expected NAME or NAME:LOW:HIGH (fractions), e.g. api:0.05:0.2"));
+  }
+  MixtureComponent c{parts[0], 0, 1};
+  if (parts.size() == 3) {
+    BLENDSIM_ASSIGN_OR_RETURN(c.lower, ParseNumber(parts[1], "--component " + c.name + " low"));
+    BLENDSIM_ASSIGN_OR_RETURN(c.upper, ParseNumber(parts[2], "--component " + c.name + " high"));
+  }
+  return c;
 }
 
 namespace {
@@ -81,16 +97,43 @@ absl::Status ReadNumber(const YAML::Node& node, const char* key, const std::stri
   return absl::OkStatus();
 }
 
-// Refuses keys the schema does not have, naming them with their path.
+// Levenshtein distance (insertions, deletions, substitutions each 1).
+int EditDistance(const std::string& a, const std::string& b) {
+  std::vector<int> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    int diagonal = row[0];
+    row[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const int above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// Refuses keys the schema does not have, naming them with their path and suggesting the
+// nearest field (edit distance at most 2, or at most a third of the key's length if longer).
 absl::Status CheckKeys(const YAML::Node& node, const std::string& path,
                        const std::vector<std::string>& allowed) {
   if (!node.IsMap()) return absl::InvalidArgumentError(path + " must be a map");
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          path, ".", key, " is not a field (fields: ", absl::StrJoin(allowed, ", "), ")"));
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    std::string nearest;
+    int best = std::max(2, static_cast<int>(key.size()) / 3) + 1;
+    for (const std::string& field : allowed) {
+      const int d = EditDistance(absl::AsciiStrToLower(key), field);
+      if (d < best) {
+        best = d;
+        nearest = field;
+      }
     }
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ".", key, " is not a field",
+                     nearest.empty() ? "" : absl::StrCat("; did you mean ", nearest, "?"),
+                     " (fields: ", absl::StrJoin(allowed, ", "), ")"));
   }
   return absl::OkStatus();
 }
@@ -134,7 +177,29 @@ absl::Status ReadDesirabilityFields(const YAML::Node& node, const std::string& p
 // limits in space. It is still read with that meaning (both), with a deprecation warning.
 absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Study* study) {
   BLENDSIM_ASSIGN_OR_RETURN(YAML::Node root, LoadYaml(path));
-  BLENDSIM_RETURN_IF_ERROR(CheckKeys(root, path, {"data", "factors", "responses"}));
+  BLENDSIM_RETURN_IF_ERROR(CheckKeys(root, path, StudyFieldNames("study")));
+  if (const YAML::Node components = root["components"]) {
+    if (!components.IsSequence()) {
+      return absl::InvalidArgumentError("components must be a list of {column, lower, upper}");
+    }
+    for (size_t i = 0; i < components.size(); ++i) {
+      const std::string cp = absl::StrCat("components[", i, "]");
+      const YAML::Node c = components[i];
+      BLENDSIM_RETURN_IF_ERROR(CheckKeys(c, cp, StudyFieldNames("component")));
+      if (!c["column"]) return absl::InvalidArgumentError(cp + ".column is missing");
+      MixtureComponent component;
+      BLENDSIM_ASSIGN_OR_RETURN(component.name, YamlAs<std::string>(c["column"], cp + ".column"));
+      BLENDSIM_RETURN_IF_ERROR(ReadNumber(c, "lower", cp, &component.lower));
+      BLENDSIM_RETURN_IF_ERROR(ReadNumber(c, "upper", cp, &component.upper));
+      study->components.push_back(component);
+    }
+  }
+  if (const YAML::Node blocks = root["blocks"]) {
+    BLENDSIM_RETURN_IF_ERROR(CheckKeys(blocks, "blocks", StudyFieldNames("blocks")));
+    if (!blocks["column"]) return absl::InvalidArgumentError("blocks.column is missing");
+    BLENDSIM_ASSIGN_OR_RETURN(study->block_column,
+                              YamlAs<std::string>(blocks["column"], "blocks.column"));
+  }
   if (root["data"] && data_path->empty()) {
     BLENDSIM_ASSIGN_OR_RETURN(std::string data, YamlAs<std::string>(root["data"], "data"));
     const std::filesystem::path p(data);
@@ -144,8 +209,7 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
     for (size_t i = 0; i < factors.size(); ++i) {
       const std::string fp = absl::StrCat("factors[", i, "]");
       const YAML::Node f = factors[i];
-      BLENDSIM_RETURN_IF_ERROR(
-          CheckKeys(f, fp, {"column", "name", "label", "low", "high", "fixed", "range"}));
+      BLENDSIM_RETURN_IF_ERROR(CheckKeys(f, fp, StudyFieldNames("factor")));
       const YAML::Node name = f["column"] ? f["column"] : f["name"];
       if (!name) return absl::InvalidArgumentError(fp + ".column is missing");
       Factor factor;
@@ -179,10 +243,7 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
       const YAML::Node r = responses[i];
       static const std::vector<std::string> kOld = {"goal",   "lower",  "upper",
                                                     "target", "weight", "importance"};
-      std::vector<std::string> fields = {"column", "label", "model", "specification",
-                                         "desirability"};
-      fields.insert(fields.end(), kOld.begin(), kOld.end());
-      BLENDSIM_RETURN_IF_ERROR(CheckKeys(r, rp, fields));
+      BLENDSIM_RETURN_IF_ERROR(CheckKeys(r, rp, StudyFieldNames("response")));
       ResponseSpec spec;
       BLENDSIM_ASSIGN_OR_RETURN(spec.column, YamlAs<std::string>(r["column"], rp + ".column"));
       if (r["model"]) {
@@ -203,13 +264,13 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
       }
       if (const YAML::Node s = r["specification"]) {
         const std::string sp = rp + ".specification";
-        BLENDSIM_RETURN_IF_ERROR(CheckKeys(s, sp, {"lower", "upper"}));
+        BLENDSIM_RETURN_IF_ERROR(CheckKeys(s, sp, StudyFieldNames("specification")));
         BLENDSIM_RETURN_IF_ERROR(ReadNumber(s, "lower", sp, &spec.spec_lower));
         BLENDSIM_RETURN_IF_ERROR(ReadNumber(s, "upper", sp, &spec.spec_upper));
       }
       if (const YAML::Node d = r["desirability"]) {
         const std::string dp = rp + ".desirability";
-        BLENDSIM_RETURN_IF_ERROR(CheckKeys(d, dp, kOld));
+        BLENDSIM_RETURN_IF_ERROR(CheckKeys(d, dp, StudyFieldNames("desirability")));
         BLENDSIM_RETURN_IF_ERROR(ReadDesirabilityFields(d, dp, &spec));
       }
       if (!old.empty()) {
@@ -352,13 +413,34 @@ absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind) 
     study.responses.push_back(spec);
   }
   for (const std::string& s : flags.specs) BLENDSIM_RETURN_IF_ERROR(ApplySpecFlag(s, &study));
+  if (!flags.components.empty()) study.components.clear();
+  for (const std::string& c : flags.components) {
+    BLENDSIM_ASSIGN_OR_RETURN(MixtureComponent component, ParseComponentFlag(c));
+    study.components.push_back(component);
+  }
+  if (!flags.block_column.empty()) study.block_column = flags.block_column;
+  if (kind != ResponseFlagKind::kColumnOnly &&
+      (!study.components.empty() || !study.block_column.empty())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        study.components.empty() ? "blocks" : "components",
+        ": mixture and blocked studies are fitted by `qbd fit` only; optimize, desirability, "
+        "space and par take process factors without blocks"));
+  }
+  if (!study.components.empty() && !study.block_column.empty()) {
+    return absl::InvalidArgumentError(
+        "blocks: a blocked mixture fit is not provided; give components or blocks, not both");
+  }
   if (data_path.empty()) {
     return absl::InvalidArgumentError("no data: give DATA.csv or --study FILE.yaml with 'data:'");
   }
-  if (study.factors.empty()) {
+  if (study.factors.empty() && study.components.empty()) {
     return absl::InvalidArgumentError("no factors: give --factor COLUMN:LOW:HIGH for each factor");
   }
-  BLENDSIM_RETURN_IF_ERROR(ValidateFactors(study.factors));
+  if (!study.factors.empty()) BLENDSIM_RETURN_IF_ERROR(ValidateFactors(study.factors));
+  if (!study.components.empty()) {
+    auto pc = LPseudoComponents(study.components);
+    if (!pc.ok()) return pc.status();
+  }
   for (const std::string& text : flags.fixes) {
     const std::vector<std::string> p = absl::StrSplit(text, '=');
     if (p.size() != 2) {

@@ -25,6 +25,7 @@
 #include "blendsim/qbd/design.h"
 #include "blendsim/qbd/design_space.h"
 #include "blendsim/qbd/desirability.h"
+#include "blendsim/qbd/mixture_design.h"
 #include "blendsim/qbd/response_surface.h"
 #include "blendsim/qbd/stepwise.h"
 #include "table_io.h"
@@ -73,6 +74,11 @@ struct Study {
   std::vector<std::string> factor_labels;     // one per factor; empty = from the column name
   std::vector<ResponseSpec> responses;
   std::vector<std::string> deprecations;  // warnings for old study-file fields
+  // A mixture study (`qbd fit` only): the component columns, fractions of the mixture that sum
+  // to 1 in every run, with their bounds; `factors` are then its process factors (maybe none).
+  std::vector<MixtureComponent> components;
+  // A blocked study (`qbd fit` only): the data column naming each run's block.
+  std::string block_column;
 };
 
 template <typename T>
@@ -93,13 +99,17 @@ struct StudyFlags {
   std::string study_yaml;
   std::vector<std::string> factors;
   std::vector<std::string> responses;
-  std::vector<std::string> specs;   // COLUMN:LOWER:UPPER (optimize, desirability)
-  std::vector<std::string> fixes;   // COLUMN=VALUE
-  std::vector<std::string> ranges;  // COLUMN=LOW:HIGH
+  std::vector<std::string> specs;       // COLUMN:LOWER:UPPER (optimize, desirability)
+  std::vector<std::string> fixes;       // COLUMN=VALUE
+  std::vector<std::string> ranges;      // COLUMN=LOW:HIGH
+  std::vector<std::string> components;  // NAME[:LOW:HIGH] (fit)
+  std::string block_column;             // (fit)
 };
 
 // COLUMN:LOW:HIGH.
 absl::StatusOr<Factor> ParseFactorFlag(const std::string& text);
+// NAME or NAME:LOW:HIGH (fractions; default 0:1).
+absl::StatusOr<MixtureComponent> ParseComponentFlag(const std::string& text);
 absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind);
 absl::StatusOr<Eigen::MatrixXd> StudyCoded(const Study& study);
 // Prints the study's deprecation warnings on stderr.

@@ -141,7 +141,7 @@ void AddValidateCommand(CLI::App* qbd, int* exit_code) {
   cmd->add_option("--y", f->y, "y column (default simulated)");
   cmd->add_option("--confidence", f->confidence, "band level (default 0.95)");
   cmd->add_flag("--json", f->json, "print JSON");
-  cmd->add_option("--plot", f->plot, "write the fitted-line plot to FILE.png");
+  cmd->add_option("--plot", f->plot, "write the fitted-line plot to FILE.png, .svg or .pdf");
   cmd->callback([f, exit_code] { Run("validate", exit_code, [f] { return RunValidate(*f); }); });
 }
 

@@ -17,7 +17,8 @@ absl::Status CheckWritable(const std::string& path) {
 
 std::unique_ptr<plstream> Open(const std::string& path, int width, int height) {
   auto pls = std::make_unique<plstream>();
-  pls->sdev("pngcairo");
+  const char* driver = DriverForPath(path);
+  pls->sdev(driver != nullptr ? driver : "pngcairo");
   pls->sfnam(path.c_str());
   pls->setopt("geometry", absl::StrFormat("%dx%d", width, height).c_str());
   pls->scolbg(255, 255, 255);

@@ -1,6 +1,7 @@
-// Shared PLplot set-up of the qbd charts: colours, opening a pngcairo stream, the axes frame
-// and labels, legends and colour bars, the pixel box of the viewport, the caption file and the
-// check that a file was written. Internal to blendsim_qbd_plot.
+// Shared PLplot set-up of the qbd charts: colours, opening a stream (pngcairo, svg or pdfcairo
+// by the file's extension), the axes frame and labels, legends and colour bars, the pixel box of
+// the viewport, the caption file and the check that a file was written. Internal to
+// blendsim_qbd_plot.
 #ifndef BLENDSIM_QBD_PLOT_CANVAS_H_
 #define BLENDSIM_QBD_PLOT_CANVAS_H_
 

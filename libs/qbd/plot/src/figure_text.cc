@@ -26,13 +26,21 @@ double NiceStep(double range, int target) {
 
 }  // namespace
 
-absl::Status CheckPlotPath(const std::string& path, const std::string& flag) {
+const char* DriverForPath(const std::string& path) {
   const std::string ext = absl::AsciiStrToLower(std::filesystem::path(path).extension().string());
-  if (ext != ".png") {
+  if (ext == ".png") return "pngcairo";
+  if (ext == ".svg") return "svg";
+  if (ext == ".pdf") return "pdfcairo";
+  return nullptr;
+}
+
+absl::Status CheckPlotPath(const std::string& path, const std::string& flag) {
+  if (DriverForPath(path) == nullptr) {
+    const std::string ext = std::filesystem::path(path).extension().string();
     return absl::InvalidArgumentError(
         absl::StrCat(flag, ": cannot write '", path,
                      "': ", ext.empty() ? "no extension" : "extension " + ext + " not supported",
-                     "; allowed extensions: .png"));
+                     "; allowed extensions: .png, .svg, .pdf"));
   }
   return absl::OkStatus();
 }

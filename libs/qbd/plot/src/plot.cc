@@ -235,4 +235,63 @@ absl::Status FittedLinePng(const FittedLinePlot& plot, const std::string& path) 
   return Finish(std::move(pls), path);
 }
 
+absl::StatusOr<FigureContents> FdsPng(const FdsPlot& plot, const std::string& path) {
+  const size_t n = plot.fraction.size();
+  if (n < 2 || plot.spv.size() != n || plot.parameters < 1) {
+    return absl::InvalidArgumentError("plot: the FDS curve needs 2 or more points and p >= 1");
+  }
+  BLENDSIM_RETURN_IF_ERROR(CheckWritable(path));
+  FigureContents c;
+  c.path = path;
+  c.title = plot.title;
+  const double p = plot.parameters;
+  const double top = *std::max_element(plot.spv.begin(), plot.spv.end());
+  const double low = std::min(*std::min_element(plot.spv.begin(), plot.spv.end()), p);
+  const double pad = 0.05 * std::max(top - low, 1e-6);
+  auto pls = Open(path);
+  Frame(*pls, 0, 1, std::max(0.0, low - pad), std::max(top, p) + pad);
+  c.plot_box = ViewportPixels(*pls);
+  std::vector<PLFLT> fx(plot.fraction.begin(), plot.fraction.end());
+  std::vector<PLFLT> fy(plot.spv.begin(), plot.spv.end());
+  pls->col0(kBlue);
+  pls->width(3);
+  pls->line(static_cast<PLINT>(n), fx.data(), fy.data());
+  pls->width(2);
+  pls->col0(kRed);
+  pls->lsty(2);
+  PLFLT rx[2] = {0, 1}, ry[2] = {p, p};
+  pls->line(2, rx, ry);
+  pls->lsty(1);
+  pls->width(1);
+  pls->col0(kBlack);
+  // The median by linear interpolation on the curve.
+  double median = plot.spv.back();
+  for (size_t i = 1; i < n; ++i) {
+    if (plot.fraction[i] >= 0.5) {
+      const double t = (0.5 - plot.fraction[i - 1]) / (plot.fraction[i] - plot.fraction[i - 1]);
+      median = plot.spv[i - 1] + t * (plot.spv[i] - plot.spv[i - 1]);
+      break;
+    }
+  }
+  c.x_label = "fraction of design space";
+  c.y_label = "scaled prediction variance N f'(X'X)^-1 f";
+  Labels(*pls, c.x_label, c.y_label, plot.title, "", "");
+  c.legend = Legend(
+      *pls,
+      {{absl::StrFormat("SPV (median %.3g, %.3g at fraction 1)", median, plot.spv.back()),
+        LegendEntry::kLine, kBlue, 1, 3, ""},
+       {absl::StrFormat("SPV = p = %d", plot.parameters), LegendEntry::kLine, kRed, 2, 2, ""}},
+      2, 0.17);
+  c.series = 1;
+  c.caption = absl::StrFormat(
+      "Fraction of design space: the scaled prediction variance N f(x)'(X'X)^-1 f(x) not "
+      "exceeded on each fraction of the region (blue; median %.4g, %.4g at fraction 1 of the "
+      "quadrature); red dashed: SPV = p = %d, below which no design's maximum can lie. A flatter, "
+      "lower curve is the better design.",
+      median, plot.spv.back(), plot.parameters);
+  BLENDSIM_RETURN_IF_ERROR(Finish(std::move(pls), path));
+  BLENDSIM_RETURN_IF_ERROR(WriteCaption(&c));
+  return c;
+}
+
 }  // namespace blendsim::qbd::plot

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -75,8 +77,9 @@ bool IsColour(const uint8_t* p) {  // neither white, grey nor black
   return std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 30;
 }
 
-std::string Temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("blendsim_qbd_fig_" + name + ".png")).string();
+std::string Temp(const std::string& name, const std::string& extension = ".png") {
+  return (std::filesystem::temp_directory_path() / ("blendsim_qbd_fig_" + name + extension))
+      .string();
 }
 
 // The figure and its caption file, removed when the test ends.
@@ -157,13 +160,18 @@ TEST(QbdFigureText, AxisLabelsFromColumnNamesCarryTheUnit) {
   EXPECT_EQ(QuantityLabel("lubricant"), "lubricant");
 }
 
-TEST(QbdFigureText, PlotPathMustBePng) {
+TEST(QbdFigureText, PlotPathMustBePngSvgOrPdf) {
   EXPECT_TRUE(CheckPlotPath("out/fig.png", "--plot").ok());
   EXPECT_TRUE(CheckPlotPath("FIG.PNG", "--plot").ok());
-  const absl::Status svg = CheckPlotPath("fig.svg", "--plot");
-  EXPECT_EQ(svg.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(svg.message(), HasSubstr("--plot: cannot write 'fig.svg'"));
-  EXPECT_THAT(svg.message(), HasSubstr("allowed extensions: .png"));
+  EXPECT_TRUE(CheckPlotPath("fig.svg", "--plot").ok());
+  EXPECT_TRUE(CheckPlotPath("fig.Pdf", "--plot").ok());
+  EXPECT_STREQ(DriverForPath("a.png"), "pngcairo");
+  EXPECT_STREQ(DriverForPath("a.SVG"), "svg");
+  EXPECT_STREQ(DriverForPath("a.pdf"), "pdfcairo");
+  const absl::Status jpg = CheckPlotPath("fig.jpg", "--plot");
+  EXPECT_EQ(jpg.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(jpg.message(), HasSubstr("--plot: cannot write 'fig.jpg'"));
+  EXPECT_THAT(jpg.message(), HasSubstr("allowed extensions: .png, .svg, .pdf"));
   EXPECT_FALSE(CheckPlotPath("fig", "--plot").ok());
   EXPECT_EQ(CaptionPath("/tmp/a/fig.png"), "/tmp/a/fig.txt");
 }
@@ -182,6 +190,80 @@ TEST(QbdPlotPlane, MarginSignIsTheDesignSpaceMapsPassMask) {
     EXPECT_DOUBLE_EQ(plane->area_fraction, map->area_fraction);
     EXPECT_TRUE(plane->mean[0].isApprox(map->mean[0]));
   }
+}
+
+ContourPlot Eq11Contour(const Study& s) {
+  const std::vector<ResponseLimit> limits = {{"drug", &s.drug, 95, 105}};
+  auto plane = EvaluatePlane(limits, Slice(201));
+  EXPECT_TRUE(plane.ok()) << plane.status();
+  ContourPlot p;
+  p.title = "drug content at time [min] = 24";
+  p.x_label = "fill level [%]";
+  p.y_label = "speed [rpm]";
+  p.z_label = "drug content [%]";
+  p.x = Actual(plane->x, s.factors[0]);
+  p.y = Actual(plane->y, s.factors[1]);
+  p.z = plane->mean[0];
+  p.limits = {{"drug content [%] = 95 (lower limit)", 95},
+              {"drug content [%] = 105 (upper limit)", 105}};
+  p.region = plane->margin;
+  p.region_rule = "the mean prediction meets drug content [%] in [95, 105]";
+  p.design_points = DesignPoints(s);
+  return p;
+}
+
+// Well-formed XML as far as a figure needs: after the prolog, every element closed in order
+// (comments, processing instructions and CDATA skipped); returns the root element's name.
+std::string WellFormedXmlRoot(const std::string& text) {
+  std::vector<std::string> open;
+  std::string root;
+  size_t i = 0;
+  while ((i = text.find('<', i)) != std::string::npos) {
+    auto skip = [&](const char* start, const char* end) {
+      if (text.compare(i, std::strlen(start), start) != 0) return false;
+      const size_t e = text.find(end, i);
+      i = e == std::string::npos ? text.size() : e + std::strlen(end);
+      return true;
+    };
+    if (skip("<!--", "-->") || skip("<?", "?>") || skip("<![CDATA[", "]]>") || skip("<!", ">")) {
+      continue;
+    }
+    const size_t end = text.find('>', i);
+    if (end == std::string::npos) return "";
+    const std::string tag = text.substr(i + 1, end - i - 1);
+    i = end + 1;
+    if (tag.empty()) return "";
+    if (tag[0] == '/') {
+      if (open.empty() || open.back() != tag.substr(1, tag.find_first_of(" \t\n", 1) - 1)) {
+        return "";
+      }
+      open.pop_back();
+      continue;
+    }
+    const std::string name = tag.substr(0, tag.find_first_of(" \t\n/"));
+    if (open.empty()) {
+      if (!root.empty()) return "";  // a second root
+      root = name;
+    }
+    if (tag.back() != '/') open.push_back(name);
+  }
+  return open.empty() ? root : "";
+}
+
+// A PDF whose header, trailer and cross-reference pointer hold: "%PDF-1.", "%%EOF" at the end,
+// and the offset after "startxref" pointing at an xref table or an xref stream object.
+bool PdfStructureHolds(const std::string& pdf) {
+  if (pdf.rfind("%PDF-1.", 0) != 0) return false;
+  const size_t eof = pdf.rfind("%%EOF");
+  if (eof == std::string::npos || pdf.find_first_not_of("\r\n ", eof + 5) != std::string::npos) {
+    return false;
+  }
+  const size_t sx = pdf.rfind("startxref");
+  if (sx == std::string::npos) return false;
+  const long offset = std::strtol(pdf.c_str() + sx + 9, nullptr, 10);
+  if (offset <= 0 || offset >= static_cast<long>(sx)) return false;
+  const std::string at = pdf.substr(offset, 24);
+  return at.rfind("xref", 0) == 0 || at.find(" 0 obj") != std::string::npos;
 }
 
 TEST(QbdFigures, ContourOfEq11ShowsLevelsLimitsDesignSpaceAndPoints) {
@@ -405,6 +487,80 @@ TEST(QbdFigures, ParetoLabelsFitTheImage) {
             500);
   EXPECT_EQ(img.Count({0, img.height - 4, img.width, img.height}, IsInk), 0);
   Remove(*c);
+}
+
+// The same figures through the svg and pdfcairo drivers: the extension picks the driver, and
+// the files are well-formed SVG and structurally sound PDF holding what the PNG shows.
+TEST(QbdFigures, ContourParetoAndSurfaceAsSvgAndPdf) {
+  const Study s;
+  const std::string svg_path = Temp("contour", ".svg");
+  auto svg = ContourPng(Eq11Contour(s), svg_path);
+  ASSERT_TRUE(svg.ok()) << svg.status();
+  const std::string text = ReadText(svg_path);
+  EXPECT_EQ(WellFormedXmlRoot(text), "svg");
+  // Searched with find, not HasSubstr: a failure would print the whole (megabytes) file.
+  EXPECT_NE(text.find("xmlns=\"http://www.w3.org/2000/svg\""), std::string::npos);
+  // The svg driver writes text as <text> with character references: the axis and legend text
+  // stays searchable.
+  std::string drug;
+  for (char c : std::string("drug content [%] = 95 (lower limit)")) {
+    drug += absl::StrFormat("&#x%x;", c);
+  }
+  EXPECT_NE(text.find(drug), std::string::npos) << "the lower limit's legend entry";
+  EXPECT_NE(text.find("stroke=\"#D21E1E\""), std::string::npos) << "the red limit line";
+  EXPECT_EQ(svg->caption_path, Temp("contour", ".txt"));
+  EXPECT_TRUE(svg->colour_bar);
+  Remove(*svg);
+
+  const std::string pdf_path = Temp("contour", ".pdf");
+  auto pdf = ContourPng(Eq11Contour(s), pdf_path);
+  ASSERT_TRUE(pdf.ok()) << pdf.status();
+  EXPECT_TRUE(PdfStructureHolds(ReadText(pdf_path)));
+  Remove(*pdf);
+
+  ParetoChart chart;
+  chart.threshold = 72.9;
+  chart.bars.push_back({"fill level / CU", "", "", 343, 0, 100, true});
+  auto pareto = ParetoPng(chart, "RPN Pareto", Temp("pareto", ".svg"));
+  ASSERT_TRUE(pareto.ok()) << pareto.status();
+  EXPECT_EQ(WellFormedXmlRoot(ReadText(pareto->path)), "svg");
+  Remove(*pareto);
+
+  auto surface = SurfacePng(Model(s, s.drug, "drug content [%]"), Temp("surface", ".pdf"));
+  ASSERT_TRUE(surface.ok()) << surface.status();
+  EXPECT_TRUE(PdfStructureHolds(ReadText(surface->path)));
+  Remove(*surface);
+}
+
+// The 2^3 factorial for the first-order model: SPV(x) = 1 + |x|^2 on the cube, so the curve
+// runs from 1 at the centre to 4 at the corners and the line SPV = p = 4 touches its end.
+TEST(QbdFigures, FractionOfDesignSpaceCurveAndTheLineSpvEqualsP) {
+  FdsPlot plot;
+  plot.title = "FDS of the 2^3 factorial";
+  for (int i = 0; i <= 100; ++i) {
+    plot.fraction.push_back(i / 100.0);
+    plot.spv.push_back(1 + 3 * std::pow(i / 100.0, 2.0 / 3));  // an increasing curve 1..4
+  }
+  plot.parameters = 4;
+  auto c = FdsPng(plot, Temp("fds"));
+  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_EQ(c->legend.size(), 2u);
+  EXPECT_THAT(c->legend[0], HasSubstr("median 2.89"));  // 1 + 3 * 0.5^(2/3) = 2.890
+  EXPECT_EQ(c->legend[1], "SPV = p = 4");
+  EXPECT_EQ(c->x_label, "fraction of design space");
+  EXPECT_THAT(c->caption, HasSubstr("SPV = p = 4"));
+  const Image img = Decode(c->path);
+  // The blue curve and the red reference line inside the frame.
+  const PixelBox& b = c->plot_box;
+  EXPECT_GT(img.Count({b.x0, b.y0, b.x1, b.y1},
+                      [](const uint8_t* q) { return q[2] > 150 && q[0] < 80 && q[1] < 130; }),
+            300);
+  EXPECT_GT(img.Count({b.x0, b.y0, b.x1, b.y1},
+                      [](const uint8_t* q) { return q[0] > 180 && q[1] < 60 && q[2] < 60; }),
+            200);
+  Remove(*c);
+  plot.spv.pop_back();
+  EXPECT_FALSE(FdsPng(plot, Temp("fds")).ok());
 }
 
 }  // namespace

@@ -18,6 +18,9 @@
 //   column). The block SS is sequential, the model is adjusted for blocks and each term's SS is
 //   Type III in the full model; R^2 leaves the block SS out of the total,
 //   R^2 = SS_model / (SS_model + SS_residual), as Design-Expert. Blocks get no F test.
+//   PRESS uses the leverages of [X Z] and predicted R^2 = 1 - PRESS / (SS_model +
+//   SS_residual), the same block-free total; adequate precision is the range of the fitted
+//   values of [X Z] over sqrt(p' s^2 / n), p' = p + b - 1 columns (the mean of s^2 h_ii).
 // Pure functions; thread-safe.
 #ifndef BLENDSIM_QBD_BLOCKS_H_
 #define BLENDSIM_QBD_BLOCKS_H_
@@ -67,7 +70,8 @@ struct BlockedFit {
   // non-intercept term (Type III), Residual, Cor Total.
   std::vector<AnovaRow> anova;
   OlsFit ols;  // of [X Z]
-  double std_dev = 0, r_squared = 0, adj_r_squared = 0;
+  double mean = 0, std_dev = 0, r_squared = 0, adj_r_squared = 0;
+  double press = 0, pred_r_squared = 0, adequate_precision = 0;  // press NaN where some h_ii = 1
 
   const AnovaRow* FindAnova(absl::string_view source) const;
   const CoefficientRow* FindCoefficient(absl::string_view term) const;
@@ -79,6 +83,11 @@ absl::StatusOr<BlockedFit> FitBlockedResponseSurface(const Eigen::MatrixXd& code
                                                      const std::vector<int>& block,
                                                      std::vector<Term> terms,
                                                      const FitOptions& options = {});
+
+// Prediction at a coded point for the average block (every block column 0 in sum-to-zero
+// coding, Design-Expert's prediction of a blocked design), intervals from t(residual df).
+Prediction PredictBlocked(const BlockedFit& fit, const Eigen::VectorXd& coded_point,
+                          double confidence = 0.95);
 
 }  // namespace blendsim::qbd
 

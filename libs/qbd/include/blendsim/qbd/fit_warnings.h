@@ -10,6 +10,7 @@
 #ifndef BLENDSIM_QBD_FIT_WARNINGS_H_
 #define BLENDSIM_QBD_FIT_WARNINGS_H_
 
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -27,7 +28,20 @@ struct FitWarningOptions {
   double exact_fit_ratio = 1e-20;  // residual SS <= ratio * corrected total SS: exact fit
 };
 
+// What the warnings judge, so that fits of other forms (blocked, mixture) are judged alike.
+struct FitStatistics {
+  double model_p = 0;      // NaN: no model test
+  double residual_ss = 0;  // sum e_i^2
+  double total_ss = 0;     // corrected total the R^2 use (block SS left out for a blocked fit)
+  double adj_r_squared = 0;
+  double pred_r_squared = 0;  // NaN where PRESS is undefined
+  double adequate_precision = 0;
+};
+FitStatistics StatisticsOf(const ResponseSurfaceFit& fit);
+
 // One sentence per warning, in the order of the list above.
+std::vector<std::string> FitWarnings(const FitStatistics& fit,
+                                     const FitWarningOptions& options = {});
 std::vector<std::string> FitWarnings(const ResponseSurfaceFit& fit,
                                      const FitWarningOptions& options = {});
 
@@ -41,6 +55,10 @@ struct PredictionExtremes {
 // most ~200,000 points.
 PredictionExtremes PredictionExtremesInBox(const ResponseSurfaceFit& fit, int points = 21,
                                            Eigen::VectorXd lower = {}, Eigen::VectorXd upper = {});
+// The same for any mean prediction over k coded factors (a blocked fit's average block).
+PredictionExtremes PredictionExtremesInBox(
+    const std::function<double(const Eigen::VectorXd&)>& predict, int k, int points = 21,
+    Eigen::VectorXd lower = {}, Eigen::VectorXd upper = {});
 
 // The physical range of a response [response unit]; either side may be infinite.
 struct PhysicalRange {

@@ -50,8 +50,11 @@ struct FigureContents {
   std::string caption;         // what is shaded and which limits; true of the picture
 };
 
-// Refuses a path PLplot's pngcairo driver is not asked to write: the extension must be .png
-// (any case). InvalidArgument naming `flag`, the path and the allowed extensions.
+// The PLplot driver a figure path asks for by its extension (any case): .png pngcairo, .svg
+// svg (SVG 1.1, text as <text> elements), .pdf pdfcairo; nullptr for any other extension.
+const char* DriverForPath(const std::string& path);
+// Refuses a path whose extension no driver writes: InvalidArgument naming `flag`, the path and
+// the allowed extensions (.png, .svg, .pdf).
 absl::Status CheckPlotPath(const std::string& path, const std::string& flag);
 // FILE.png -> FILE.txt (the caption beside the figure).
 std::string CaptionPath(const std::string& png_path);
@@ -152,6 +155,16 @@ struct ProbabilityMapPlot {
 // the title names the scenario and the draws.
 absl::StatusOr<FigureContents> FailureMapPng(const ProbabilityMapPlot& plot,
                                              const std::string& path);
+
+// Fraction-of-design-space curve (Zahran, Anderson-Cook & Myers 2003): the SPV not exceeded
+// on each fraction of the region, with the line SPV = p (p model terms: no design has a smaller
+// maximum SPV, Kiefer-Wolfowitz) and the median and maximum of the curve named in the legend.
+struct FdsPlot {
+  std::string title;
+  std::vector<double> fraction, spv;  // increasing fraction in [0, 1], at least 2 points
+  int parameters = 0;                 // p
+};
+absl::StatusOr<FigureContents> FdsPng(const FdsPlot& plot, const std::string& path);
 
 struct FittedLinePlot {
   std::string title, x_label, y_label;

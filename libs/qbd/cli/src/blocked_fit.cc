@@ -1,0 +1,200 @@
+// `qbd fit` of a blocked study: the response surface with a block effect (docs/qbd.md
+// "Optimal and mixture designs", blocks).
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "blendsim/common/status_macros.h"
+#include "blendsim/qbd/blocks.h"
+#include "blendsim/qbd/diagnostics.h"
+#include "blendsim/qbd/fit_warnings.h"
+#include "fit_kinds.h"
+#include "fit_report.h"
+#include "json.h"
+#include "table_io.h"
+#include "text_table.h"
+
+namespace blendsim::qbd::cli {
+namespace {
+
+struct BlockLabels {
+  std::vector<int> block;          // 1-based, per run
+  std::vector<std::string> names;  // per block, in order of first appearance
+  std::vector<int> runs;           // per block
+};
+
+absl::StatusOr<BlockLabels> ReadBlocks(const Study& study) {
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::string> text, study.data.Text(study.block_column));
+  BlockLabels b;
+  std::map<std::string, int> index;
+  for (const std::string& label : text) {
+    auto [it, inserted] = index.emplace(label, static_cast<int>(b.names.size()) + 1);
+    if (inserted) {
+      b.names.push_back(label);
+      b.runs.push_back(0);
+    }
+    b.block.push_back(it->second);
+    ++b.runs[it->second - 1];
+  }
+  if (b.names.size() < 2) {
+    return absl::InvalidArgumentError(absl::StrCat("blocks.column ", study.block_column,
+                                                   ": needs at least 2 distinct blocks, got ",
+                                                   b.names.size()));
+  }
+  return b;
+}
+
+struct BlockedResult {
+  BlockedFit fit;
+  std::vector<std::string> warnings;
+  std::vector<Prediction> predictions;
+  std::vector<std::string> prediction_warnings;
+};
+
+FitStatisticsRow StatisticsRow(const BlockedFit& fit) {
+  return FitStatisticsRow{.std_dev = fit.std_dev,
+                          .mean = fit.mean,
+                          .r_squared = fit.r_squared,
+                          .adj_r_squared = fit.adj_r_squared,
+                          .pred_r_squared = fit.pred_r_squared,
+                          .press = fit.press,
+                          .adequate_precision = fit.adequate_precision};
+}
+
+FitStatistics WarningStatistics(const BlockedFit& fit) {
+  const AnovaRow* model = fit.FindAnova("Model");
+  return FitStatistics{.model_p = model->p_value,
+                       .residual_ss = fit.ols.residual_ss,
+                       .total_ss = model->sum_of_squares + fit.ols.residual_ss,
+                       .adj_r_squared = fit.adj_r_squared,
+                       .pred_r_squared = fit.pred_r_squared,
+                       .adequate_precision = fit.adequate_precision};
+}
+
+void PrintBlockedFit(const Study& study, const ResponseSpec& response, const BlockLabels& blocks,
+                     const BlockedResult& b, const FitOutputOptions& o) {
+  const BlockedFit& fit = b.fit;
+  std::vector<std::string> names;
+  for (const CoefficientRow& c : fit.coefficients) names.push_back(c.term);
+  std::cout << "Response " << response.column << ": " << absl::StrJoin(names, " + ")
+            << " (coded units) + block, " << fit.ols.num_observations << " runs in "
+            << blocks.names.size() << " blocks (column " << study.block_column << ")\n";
+  std::cout << "coded x_j = (value - centre) / half-range:";
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    std::cout << absl::StrFormat(" x%d = %s [%g, %g]", j + 1, study.factors[j].name,
+                                 study.factors[j].low, study.factors[j].high);
+  }
+  std::cout << "\n\nCoefficients\n";
+  PrintCoefficients(std::cout, fit.coefficients, o.confidence, o.digits, /*with_vif=*/true);
+  std::cout << "\nBlock effects (sum-to-zero: each block's shift from the average block)\n";
+  TextTable t({"block", "runs", "effect"});
+  for (size_t g = 0; g < blocks.names.size(); ++g) {
+    t.Add({blocks.names[g], absl::StrCat(blocks.runs[g]), Fixed(fit.block_effects[g], o.digits)});
+  }
+  t.Print(std::cout);
+  std::cout << "\nEquation in coded units (x_j in [-1, 1]; the average block):\n  "
+            << response.column << " = " << EquationText(fit.coefficients, o.digits) << "\n";
+  std::cout << "\nANOVA (Block sequential, not tested; Model adjusted for blocks; terms Type III "
+               "partial)\n";
+  PrintAnova(std::cout, fit.anova, o.digits);
+  std::cout << "\nR-squared and its kin leave the block SS out of the total\n";
+  PrintStatistics(std::cout, StatisticsRow(fit));
+  PrintDiagnostics(std::cout, Diagnose(fit.ols), RunLabels(study.data), o.digits);
+  if (!b.warnings.empty()) std::cout << "\n";
+  PrintWarnings(std::cout, b.warnings);
+  PrintPredictions(std::cout, o.predict, b.predictions, o.confidence, o.digits);
+  PrintWarnings(std::cout, b.prediction_warnings);
+}
+
+void JsonBlockedFit(Json& j, const Study& study, const ResponseSpec& response,
+                    const BlockLabels& blocks, const BlockedResult& b, const FitOutputOptions& o) {
+  const BlockedFit& fit = b.fit;
+  j.BeginObject().Key("response").String(response.column).Key("kind").String("blocked");
+  std::vector<std::string> names;
+  for (const CoefficientRow& c : fit.coefficients) names.push_back(c.term);
+  j.Key("terms").Strings(names).Key("confidence").Number(o.confidence);
+  j.Key("block_column").String(study.block_column).Key("blocks").BeginArray();
+  for (size_t g = 0; g < blocks.names.size(); ++g) {
+    j.BeginObject().Key("block").String(blocks.names[g]).Key("runs").Int(blocks.runs[g]);
+    j.Key("effect").Number(fit.block_effects[g]).EndObject();
+  }
+  j.EndArray();
+  JsonCoefficients(j, fit.coefficients);
+  JsonAnova(j, fit.anova);
+  JsonStatistics(j, StatisticsRow(fit));
+  JsonDiagnostics(j, Diagnose(fit.ols), RunLabels(study.data));
+  j.Key("warnings").Strings(b.warnings);
+  JsonPredictions(j, o.predict, b.predictions);
+  j.Key("prediction_warnings").Strings(b.prediction_warnings).EndObject();
+}
+
+}  // namespace
+
+absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& responses,
+                           const FitOutputOptions& o) {
+  BLENDSIM_ASSIGN_OR_RETURN(BlockLabels blocks, ReadBlocks(study));
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
+  std::vector<Eigen::VectorXd> points;
+  for (const std::string& p : o.predict) {
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x, ActualPointToCoded(p, study.factors, "--predict"));
+    points.push_back(x);
+  }
+  const int k = static_cast<int>(study.factors.size());
+  std::vector<BlockedResult> results;
+  for (const ResponseSpec& response : responses) {
+    auto terms = ParseModel(response.model, k);
+    if (!terms.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("response ", response.column, ": ", terms.status().message()));
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd y, study.data.Numeric(response.column));
+    auto fit = FitBlockedResponseSurface(coded, y, blocks.block, *terms, FitOptions{o.confidence});
+    if (!fit.ok()) {
+      return absl::Status(fit.status().code(),
+                          absl::StrCat("response ", response.column, ": ", fit.status().message()));
+    }
+    BlockedResult b;
+    b.fit = std::move(*fit);
+    BLENDSIM_ASSIGN_OR_RETURN(RangeChoice range,
+                              ResolvePhysicalRange(o.physical, response.column, y));
+    const BlockedFit& bf = b.fit;
+    b.warnings = CollectFitWarnings(
+        response.column, WarningStatistics(bf),
+        [&bf](const Eigen::VectorXd& x) { return PredictBlocked(bf, x).mean; }, study.factors,
+        range, ResponseTransform{});
+    for (size_t p = 0; p < points.size(); ++p) {
+      b.predictions.push_back(PredictBlocked(bf, points[p], o.confidence));
+      const std::string v =
+          RangeViolation(response.column, b.predictions.back().mean, range, "at " + o.predict[p]);
+      if (!v.empty()) b.prediction_warnings.push_back(v);
+    }
+    results.push_back(std::move(b));
+  }
+  Json j;
+  if (o.json) j.BeginObject().Key("fits").BeginArray();
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (o.json) {
+      JsonBlockedFit(j, study, responses[i], blocks, results[i], o);
+    } else {
+      if (i > 0) std::cout << "\n";
+      PrintBlockedFit(study, responses[i], blocks, results[i], o);
+    }
+  }
+  if (o.json) std::cout << j.EndArray().EndObject().str() << "\n";
+  if (!o.diagnostic_plots.empty()) {
+    for (size_t i = 0; i < results.size(); ++i) {
+      BLENDSIM_RETURN_IF_ERROR(WriteDiagnosticPlots(o.diagnostic_plots, responses[i].column,
+                                                    results.size() > 1,
+                                                    Diagnose(results[i].fit.ols), nullptr, o.json));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace blendsim::qbd::cli

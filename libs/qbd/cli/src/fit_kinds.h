@@ -1,0 +1,40 @@
+// The fits `qbd fit` makes beside the response surface: a Scheffé mixture model (a study with
+// components) and a response surface with a block effect (a study with a block column). Each
+// prints coefficients, ANOVA, statistics, per-run diagnostics, warnings and predictions, as the
+// response-surface fit does, in text or JSON.
+#ifndef BLENDSIM_QBD_CLI_FIT_KINDS_H_
+#define BLENDSIM_QBD_CLI_FIT_KINDS_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "study.h"
+
+namespace blendsim::qbd::cli {
+
+// What the fit command passes on (its flags that apply to these fits).
+struct FitOutputOptions {
+  std::vector<std::string> predict;  // points, actual units
+  int digits = 4;
+  bool json = false;
+  double confidence = 0.95;
+  std::vector<std::string> physical;  // COLUMN:LOW:HIGH
+  std::string diagnostic_plots;       // file prefix; empty = none
+};
+
+// Scheffé model per response: `model` is linear, quadratic (default) or special-cubic, or a
+// term list over components x1..xq and process factors z1..zr (x1,x2,x3,x1x2,x1z1). The
+// components are fitted in L-pseudocomponents; a run whose fractions do not sum to 1 (1e-6) or
+// leave a component's bounds is refused with its row.
+absl::Status RunMixtureFit(const Study& study, const std::vector<ResponseSpec>& responses,
+                           const FitOutputOptions& options);
+
+// Response surface in coded units plus a block effect; the block column may hold any labels
+// (numbered in order of first appearance).
+absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& responses,
+                           const FitOutputOptions& options);
+
+}  // namespace blendsim::qbd::cli
+
+#endif  // BLENDSIM_QBD_CLI_FIT_KINDS_H_

@@ -1,0 +1,354 @@
+// `qbd fit` of a mixture study: Scheffé models in L-pseudocomponents (docs/qbd.md "Mixture
+// designs").
+#include <cctype>
+#include <cmath>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "blendsim/common/status_macros.h"
+#include "blendsim/qbd/design.h"
+#include "blendsim/qbd/diagnostics.h"
+#include "blendsim/qbd/fit_warnings.h"
+#include "blendsim/qbd/mixture_design.h"
+#include "fit_kinds.h"
+#include "fit_report.h"
+#include "json.h"
+#include "table_io.h"
+
+namespace blendsim::qbd::cli {
+namespace {
+
+// Data and coordinates of a mixture study: fractions, pseudocomponents, coded process factors.
+struct MixtureData {
+  PseudoComponents pc;
+  Eigen::MatrixXd coordinates;  // runs x (q + r): pseudocomponents, then coded process factors
+};
+
+// Checks one point of component fractions: sum 1, inside the bounds. `where` names it.
+absl::Status CheckBlend(const Eigen::RowVectorXd& fractions,
+                        const std::vector<MixtureComponent>& components, const PseudoComponents& pc,
+                        const std::string& where) {
+  const double sum = fractions.sum();
+  if (std::abs(sum - 1) > 1e-6) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s: the components sum to %.8g, not 1 (give fractions of the mixture)", where, sum));
+  }
+  for (Eigen::Index i = 0; i < fractions.size(); ++i) {
+    if (fractions(i) < pc.lower[i] - 1e-9 || fractions(i) > pc.upper[i] + 1e-9) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s: %s = %g is outside its bounds [%g, %g] (implied by the components' bounds)", where,
+          components[i].name, fractions(i), pc.lower[i], pc.upper[i]));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<MixtureData> ReadMixtureData(const Study& study) {
+  MixtureData d;
+  BLENDSIM_ASSIGN_OR_RETURN(d.pc, LPseudoComponents(study.components));
+  const int q = static_cast<int>(study.components.size());
+  const int r = static_cast<int>(study.factors.size());
+  const Eigen::Index n = static_cast<Eigen::Index>(study.data.rows.size());
+  Eigen::MatrixXd fractions(n, q);
+  for (int i = 0; i < q; ++i) {
+    BLENDSIM_ASSIGN_OR_RETURN(fractions.col(i), study.data.Numeric(study.components[i].name));
+  }
+  for (Eigen::Index row = 0; row < n; ++row) {
+    BLENDSIM_RETURN_IF_ERROR(CheckBlend(fractions.row(row), study.components, d.pc,
+                                        absl::StrCat(study.data.source, " row ", row + 1)));
+  }
+  d.coordinates.resize(n, q + r);
+  d.coordinates.leftCols(q) = ActualToPseudo(fractions, d.pc);
+  if (r > 0) {
+    Eigen::MatrixXd process(n, r);
+    for (int j = 0; j < r; ++j) {
+      BLENDSIM_ASSIGN_OR_RETURN(process.col(j), study.data.Numeric(study.factors[j].name));
+    }
+    d.coordinates.rightCols(r) = ActualToCoded(process, study.factors);
+  }
+  return d;
+}
+
+// A Scheffé order name, or a term list over x1..xq and z1..zr (z_j becomes x_{q+j} for
+// ParseModel, whose intercept is dropped).
+absl::StatusOr<std::vector<Term>> ParseMixtureModel(const std::string& spec, int q, int r,
+                                                    const std::string& path) {
+  if (spec.find('x') == std::string::npos) {
+    auto order = ParseScheffeOrder(spec);
+    if (!order.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          path, ": ", order.status().message(),
+          "; or a Scheffé term list over components x1..xq and process factors z1..zr, e.g. "
+          "x1,x2,x3,x1x2"));
+    }
+    return ScheffeModel(q, *order, r);
+  }
+  std::string converted;
+  for (size_t c = 0; c < spec.size(); ++c) {
+    if (spec[c] != 'z') {
+      converted += spec[c];
+      continue;
+    }
+    size_t end = c + 1;
+    while (end < spec.size() && std::isdigit(static_cast<unsigned char>(spec[end]))) ++end;
+    int j = 0;
+    if (!absl::SimpleAtoi(spec.substr(c + 1, end - c - 1), &j) || j < 1 || j > r) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          path, ": '", spec, "': process factors are z1..z", r, r == 0 ? " (there are none)" : ""));
+    }
+    absl::StrAppend(&converted, "x", q + j);
+    c = end - 1;
+  }
+  auto terms = ParseModel(converted, q + r);
+  if (!terms.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", terms.status().message()));
+  }
+  terms->erase(terms->begin());
+  return *terms;
+}
+
+struct MixtureResult {
+  MixtureFit fit;
+  std::vector<std::string> warnings;
+  std::vector<Prediction> predictions;
+  std::vector<std::string> prediction_warnings;
+};
+
+// "polyethylene = 0.5, polystyrene = 0, ..., speed_rpm = 25" at pseudocomponent coordinates.
+std::string PointText(const Study& study, const PseudoComponents& pc, const Eigen::VectorXd& x) {
+  const int q = static_cast<int>(study.components.size());
+  std::vector<std::string> parts;
+  const Eigen::MatrixXd fractions = PseudoToActual(x.head(q).transpose(), pc);
+  for (int i = 0; i < q; ++i) {
+    parts.push_back(absl::StrFormat("%s = %.4g", study.components[i].name, fractions(0, i)));
+  }
+  if (x.size() > q) {
+    const Eigen::MatrixXd actual = CodedToActual(x.tail(x.size() - q).transpose(), study.factors);
+    for (Eigen::Index j = 0; j < actual.cols(); ++j) {
+      parts.push_back(absl::StrFormat("%s = %g", study.factors[j].name, actual(0, j)));
+    }
+  }
+  return absl::StrJoin(parts, ", ");
+}
+
+// The fit's warnings and those of the extremes of the mean prediction over the region: the
+// {q, 10} lattice (fewer divisions above 100,000 blends) with the centroid, at every corner of
+// the process cube (the Scheffé model crossed with 1 + z_1 + ... + z_r is linear in each z_j).
+absl::StatusOr<std::vector<std::string>> MixtureWarnings(const Study& study,
+                                                         const ResponseSpec& response,
+                                                         const MixtureFit& fit,
+                                                         const PseudoComponents& pc,
+                                                         const RangeChoice& range) {
+  std::vector<std::string> w = FitWarnings(fit.intercept_form);
+  const int q = static_cast<int>(study.components.size());
+  const int r = static_cast<int>(study.factors.size());
+  for (const MixtureComponent& c : study.components) {
+    if (c.name == response.column) {
+      w.push_back(absl::StrCat("the response ", response.column, " is also a component"));
+    }
+  }
+  MixtureOptions lattice_options;
+  lattice_options.components.assign(q, MixtureComponent{});
+  lattice_options.add_centroid = true;
+  int degree = 10;
+  while (degree > 2 &&
+         std::lgamma(q + degree) - std::lgamma(degree + 1) - std::lgamma(q) > std::log(100000.0)) {
+    --degree;
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(MixtureDesign lattice, SimplexLattice(degree, lattice_options));
+  Eigen::MatrixXd corners(1, 0);
+  if (r > 0) {
+    BLENDSIM_ASSIGN_OR_RETURN(Design cube, FullFactorial(std::vector<int>(r, 2)));
+    corners = cube.coded;
+  }
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
+  Eigen::VectorXd at_lowest, at_highest;
+  Eigen::VectorXd x(q + r);
+  for (Eigen::Index b = 0; b < lattice.pseudo.rows(); ++b) {
+    for (Eigen::Index z = 0; z < corners.rows(); ++z) {
+      x.head(q) = lattice.pseudo.row(b).transpose();
+      if (r > 0) x.tail(r) = corners.row(z).transpose();
+      const double y = PredictMixture(fit, x);
+      if (y < lowest) {
+        lowest = y;
+        at_lowest = x;
+      }
+      if (y > highest) {
+        highest = y;
+        at_highest = x;
+      }
+    }
+  }
+  for (const auto& [value, point] : {std::pair{lowest, at_lowest}, {highest, at_highest}}) {
+    const std::string v = RangeViolation(
+        response.column, value, range,
+        absl::StrCat("at ", PointText(study, pc, point), " inside the mixture region"));
+    if (!v.empty()) w.push_back(v);
+  }
+  return w;
+}
+
+// --predict: q fractions then the r process factors' values (actual units).
+absl::StatusOr<Eigen::VectorXd> PredictionPoint(const Study& study, const MixtureData& d,
+                                                const std::string& text) {
+  const int q = static_cast<int>(study.components.size());
+  const int r = static_cast<int>(study.factors.size());
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> v, ParseNumberList(text, "--predict"));
+  if (static_cast<int>(v.size()) != q + r) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--predict '", text, "': give ", q, " component fractions", r > 0 ? " and " : "",
+        r > 0 ? absl::StrCat(r, " process factor values") : "", ", comma-separated"));
+  }
+  const Eigen::RowVectorXd fractions = Eigen::Map<Eigen::RowVectorXd>(v.data(), q);
+  BLENDSIM_RETURN_IF_ERROR(
+      CheckBlend(fractions, study.components, d.pc, absl::StrCat("--predict '", text, "'")));
+  Eigen::VectorXd x(q + r);
+  x.head(q) = ActualToPseudo(fractions, d.pc).row(0).transpose();
+  if (r > 0) {
+    const Eigen::RowVectorXd process = Eigen::Map<Eigen::RowVectorXd>(v.data() + q, r);
+    x.tail(r) = ActualToCoded(process, study.factors).row(0).transpose();
+  }
+  return x;
+}
+
+FitStatisticsRow StatisticsRow(const MixtureFit& fit) {
+  return FitStatisticsRow{.std_dev = fit.std_dev,
+                          .mean = fit.mean,
+                          .r_squared = fit.r_squared,
+                          .adj_r_squared = fit.adj_r_squared,
+                          .pred_r_squared = fit.pred_r_squared,
+                          .press = fit.press,
+                          .adequate_precision = fit.adequate_precision};
+}
+
+void PrintMixtureFit(const Study& study, const ResponseSpec& response, const MixtureData& d,
+                     const MixtureResult& m, const FitOutputOptions& o) {
+  const MixtureFit& fit = m.fit;
+  const int q = fit.num_components;
+  std::vector<std::string> names;
+  for (const CoefficientRow& c : fit.coefficients) names.push_back(c.term);
+  std::cout << "Response " << response.column << ": Scheffé mixture model "
+            << absl::StrJoin(names, " + ") << " (no intercept), "
+            << fit.intercept_form.ols.num_observations << " runs\n";
+  std::vector<std::string> parts;
+  for (int i = 0; i < q; ++i) {
+    parts.push_back(absl::StrFormat("x%d = %s [%g, %g]", i + 1, study.components[i].name,
+                                    d.pc.lower[i], d.pc.upper[i]));
+  }
+  std::cout << absl::StrFormat(
+      "components as L-pseudocomponents x_i = (fraction - L_i) / (1 - sum L), 1 - sum L = "
+      "%.6g: %s\n",
+      d.pc.range, absl::StrJoin(parts, ", "));
+  if (!study.factors.empty()) {
+    std::cout << "process factors coded z_j = (value - centre) / half-range:";
+    for (size_t j = 0; j < study.factors.size(); ++j) {
+      std::cout << absl::StrFormat(" z%d = %s [%g, %g]", j + 1, study.factors[j].name,
+                                   study.factors[j].low, study.factors[j].high);
+    }
+    std::cout << "\n";
+  }
+  std::cout << "\nCoefficients (no t test of a linear blending coefficient: b_i = 0 is no "
+               "hypothesis of a mixture)\n";
+  PrintCoefficients(std::cout, fit.coefficients, fit.intercept_form.confidence, o.digits,
+                    /*with_vif=*/false);
+  std::cout << "\nEquation in L-pseudocomponents:\n  " << response.column << " = "
+            << EquationText(fit.coefficients, o.digits) << "\n";
+  std::cout << "\nANOVA (Linear Mixture: b_1 = ... = b_q given the other terms; other terms "
+               "Type III)\n";
+  PrintAnova(std::cout, fit.anova, o.digits);
+  std::cout << "\n";
+  PrintStatistics(std::cout, StatisticsRow(fit));
+  PrintDiagnostics(std::cout, Diagnose(fit.intercept_form.ols), RunLabels(study.data), o.digits);
+  if (!m.warnings.empty()) std::cout << "\n";
+  PrintWarnings(std::cout, m.warnings);
+  PrintPredictions(std::cout, o.predict, m.predictions, fit.intercept_form.confidence, o.digits);
+  PrintWarnings(std::cout, m.prediction_warnings);
+}
+
+void JsonMixtureFit(Json& j, const Study& study, const ResponseSpec& response, const MixtureData& d,
+                    const MixtureResult& m, const FitOutputOptions& o) {
+  const MixtureFit& fit = m.fit;
+  j.BeginObject().Key("response").String(response.column).Key("kind").String("mixture");
+  std::vector<std::string> names;
+  for (const CoefficientRow& c : fit.coefficients) names.push_back(c.term);
+  j.Key("terms").Strings(names).Key("confidence").Number(fit.intercept_form.confidence);
+  j.Key("components").BeginArray();
+  for (size_t i = 0; i < study.components.size(); ++i) {
+    j.BeginObject().Key("column").String(study.components[i].name);
+    j.Key("lower").Number(d.pc.lower[i]).Key("upper").Number(d.pc.upper[i]).EndObject();
+  }
+  j.EndArray().Key("pseudocomponent_range").Number(d.pc.range);
+  JsonCoefficients(j, fit.coefficients);
+  JsonAnova(j, fit.anova);
+  JsonStatistics(j, StatisticsRow(fit));
+  JsonDiagnostics(j, Diagnose(fit.intercept_form.ols), RunLabels(study.data));
+  j.Key("warnings").Strings(m.warnings);
+  JsonPredictions(j, o.predict, m.predictions);
+  j.Key("prediction_warnings").Strings(m.prediction_warnings).EndObject();
+}
+
+}  // namespace
+
+absl::Status RunMixtureFit(const Study& study, const std::vector<ResponseSpec>& responses,
+                           const FitOutputOptions& o) {
+  BLENDSIM_ASSIGN_OR_RETURN(MixtureData d, ReadMixtureData(study));
+  const int q = static_cast<int>(study.components.size());
+  const int r = static_cast<int>(study.factors.size());
+  std::vector<Eigen::VectorXd> points;
+  for (const std::string& p : o.predict) {
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x, PredictionPoint(study, d, p));
+    points.push_back(x);
+  }
+  std::vector<MixtureResult> results;
+  for (const ResponseSpec& response : responses) {
+    const std::string path = absl::StrCat("response ", response.column, " model");
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<Term> terms,
+                              ParseMixtureModel(response.model, q, r, path));
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd y, study.data.Numeric(response.column));
+    auto fit = FitMixture(d.coordinates, y, terms, q, FitOptions{o.confidence});
+    if (!fit.ok()) {
+      return absl::Status(fit.status().code(),
+                          absl::StrCat("response ", response.column, ": ", fit.status().message()));
+    }
+    MixtureResult m;
+    m.fit = std::move(*fit);
+    BLENDSIM_ASSIGN_OR_RETURN(RangeChoice range,
+                              ResolvePhysicalRange(o.physical, response.column, y));
+    BLENDSIM_ASSIGN_OR_RETURN(m.warnings, MixtureWarnings(study, response, m.fit, d.pc, range));
+    for (size_t p = 0; p < points.size(); ++p) {
+      m.predictions.push_back(Predict(m.fit.intercept_form, points[p], o.confidence));
+      const std::string v =
+          RangeViolation(response.column, m.predictions.back().mean, range, "at " + o.predict[p]);
+      if (!v.empty()) m.prediction_warnings.push_back(v);
+    }
+    results.push_back(std::move(m));
+  }
+  Json j;
+  if (o.json) j.BeginObject().Key("fits").BeginArray();
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (o.json) {
+      JsonMixtureFit(j, study, responses[i], d, results[i], o);
+    } else {
+      if (i > 0) std::cout << "\n";
+      PrintMixtureFit(study, responses[i], d, results[i], o);
+    }
+  }
+  if (o.json) std::cout << j.EndArray().EndObject().str() << "\n";
+  if (!o.diagnostic_plots.empty()) {
+    for (size_t i = 0; i < results.size(); ++i) {
+      BLENDSIM_RETURN_IF_ERROR(
+          WriteDiagnosticPlots(o.diagnostic_plots, responses[i].column, results.size() > 1,
+                               Diagnose(results[i].fit.intercept_form.ols), nullptr, o.json));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace blendsim::qbd::cli
