@@ -13,7 +13,7 @@
 // at twice the helicoid's local angle; an upward pass turning clockwise lifts the bed with it.
 // No shaft, no thickness.
 //
-// What a checkpoint carries: the phase (SETTLING until the split, BLENDING after it, with
+// What a checkpoint carries: the phase (SETTLING until the split, TESTING after it, with
 // rotation_start_s the programme's start), and the record "_ft4_trace" in the report: per
 // test-traverse row, (cycle, kind 0 start / 1 interval end, time [s], blade height [m],
 // blade angle [rad], torque [N m], force [N]), and "_segment", the last schedule segment begun
@@ -142,7 +142,7 @@ class Ft4TestKind : public JobKind {
     density.add_samples(density.mean());
     run.state().mutable_report()->set_particles(static_cast<int64_t>(p.size()));
     run.state().set_rotation_start_s(sim.time_s());
-    run.state().set_phase(v1::RunnerCheckpoint::BLENDING);
+    run.state().set_phase(v1::RunnerCheckpoint::TESTING);
     return absl::OkStatus();
   }
 
@@ -262,7 +262,7 @@ class Ft4TestKind : public JobKind {
   }
 
   double PlannedDuration(const JobRun& run) const override {
-    const double start = run.state().phase() == v1::RunnerCheckpoint::BLENDING
+    const double start = run.state().phase() == v1::RunnerCheckpoint::TESTING
                              ? run.state().rotation_start_s()
                              : test_.settle_max_s();
     double total = start + PositioningS(run.sim());

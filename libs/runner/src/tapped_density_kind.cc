@@ -7,7 +7,7 @@
 // end of the tap. Taps stop when bulk::FirstSettledTap finds the height settled, or at max_taps.
 // bulk::MeasureTappedDensity gives bulk and tapped density, Carr index and Hausner ratio.
 //
-// What a checkpoint carries: the phase (SETTLING, then BLENDING with rotation_start_s the first
+// What a checkpoint carries: the phase (SETTLING, then TESTING with rotation_start_s the first
 // tap's start) and the records "_tap_heights" (the poured height, then the height after every
 // tap) and "_segment" (RunSegment): every motion change happens at a time fixed by the spec.
 #include <cmath>
@@ -71,7 +71,7 @@ class TappedDensityKind : public JobKind {
     Record(run, kHeights).add_samples(BedHeight(run.sim()));
     Record(run, kHeights).add_sample_times_s(0);
     run.state().set_rotation_start_s(run.sim().time_s());
-    run.state().set_phase(v1::RunnerCheckpoint::BLENDING);
+    run.state().set_phase(v1::RunnerCheckpoint::TESTING);
     return absl::OkStatus();
   }
 
@@ -160,7 +160,7 @@ class TappedDensityKind : public JobKind {
   }
 
   double PlannedDuration(const JobRun& run) const override {
-    const double start = run.state().phase() == v1::RunnerCheckpoint::BLENDING
+    const double start = run.state().phase() == v1::RunnerCheckpoint::TESTING
                              ? run.state().rotation_start_s()
                              : test_.settle_max_s();
     return start + test_.max_taps() * period_s_;
