@@ -3,13 +3,16 @@
 blendsim_library(blendsim_dem
   SOURCES
     src/checkpoint.cc
+    src/chunk_plan.cc
     src/contact/hertz_mindlin.cc
     src/contact/hertz_mindlin_jkr.cc
     src/contact/registry.cc
     src/materials.cc
     src/neighbor.cc
+    src/rebuild.cc
     src/simulation.cc
     src/stl.cc
+    src/wall_contacts.cc
     src/wall_geometry.cc
   PUBLIC_DEPS blendsim_common absl::status absl::statusor
   PRIVATE_DEPS OpenMP::OpenMP_CXX absl::strings absl::str_format absl::flat_hash_map

@@ -127,7 +127,7 @@ absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
     w.Pod(wall.region_radius);
     w.Pod(wall.load);
   }
-  w.Vector(s.part);
+  w.Vector(s.plan.part);
   out.write("END!", 4);
   if (!w.ok()) return absl::DataLossError("checkpoint: write failed");
   return absl::OkStatus();

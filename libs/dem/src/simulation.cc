@@ -15,13 +15,16 @@
 #include "blendsim/common/field_errors.h"
 #include "blendsim/common/status_macros.h"
 #include "buffers.h"
+#include "chunk_plan.h"
 #include "contact/hertz_mindlin_batch.h"
 #include "contact/registry.h"
+#include "rebuild.h"
 #include "simulation_impl.h"
 #include "store_access.h"
 
 namespace blendsim::dem {
 
+using internal::AnalyticClosest;
 using internal::AssignReusing;
 using internal::ContactCoefficients;
 using internal::ContactForces;
@@ -87,43 +90,6 @@ Mat3 PoseRotation(const WallPose& p) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) r.m[i][j] = p.rotation[i][j];
   return r;
-}
-
-// Closest point of body-frame point X on an analytic wall (plane, cylinder).
-inline void AnalyticClosest(const WallRuntime& w, const Vec3& X, Vec3& cp, Vec3& n, double& dist) {
-  if (w.kind == WallKind::kPlane) {
-    dist = Dot(X - w.point, w.normal);
-    n = w.normal;
-    cp = X - dist * w.normal;
-    return;
-  }
-  const Vec3 d = X - w.point;
-  const double s = Dot(d, w.normal);
-  const Vec3 rho = d - s * w.normal;
-  const double rm = Norm(rho);
-  Vec3 rhat;
-  if (rm > 0.0) {
-    rhat = (1.0 / rm) * rho;
-  } else {  // on the axis: any radial direction
-    rhat = std::abs(w.normal.x) < 0.9 ? Normalized(Cross(w.normal, Vec3{1, 0, 0}))
-                                      : Normalized(Cross(w.normal, Vec3{0, 1, 0}));
-  }
-  if (w.finite && (s < w.axial_min || s > w.axial_max)) {
-    const double sc = std::clamp(s, w.axial_min, w.axial_max);
-    cp = w.point + sc * w.normal + w.radius * rhat;
-    const Vec3 e = X - cp;
-    dist = Norm(e);
-    n = dist > 0.0 ? (1.0 / dist) * e : (w.inside ? -rhat : rhat);
-    return;
-  }
-  cp = w.point + s * w.normal + w.radius * rhat;
-  if (w.inside) {
-    dist = w.radius - rm;
-    n = -rhat;
-  } else {
-    dist = rm - w.radius;
-    n = rhat;
-  }
 }
 
 }  // namespace
@@ -587,7 +553,7 @@ double Simulation::Impl::ParticleCost(std::size_t i) const {
 bool Simulation::Impl::HomeZones(const std::vector<uint32_t>& keep, int nt) {
   home_begin.clear();
   const std::size_t n = keep.size();
-  if (nt < 2 || options.num_chunks > 0 || n == 0) return false;
+  if (nt < 2 || !ChunksFollowThreads() || n == 0) return false;
   RebuildScratch& sc = rebuild_scratch;
   const auto a = ParticleStoreAccess::Get(store);
   const double* coord[3] = {a.x, a.y, a.z};
@@ -664,10 +630,8 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
   chunks = ChunksFor(n);
   const int nc = chunks;
   if (saved && UsablePartition(*saved)) {
-    part = *saved;
+    plan.part = *saved;
   } else {
-    part.assign(nc + 1, 0);
-    part[nc] = static_cast<uint32_t>(n);
     // The flags that ParticleCost reads change between rebuilds, so a restored run cannot
     // recompute the partition: checkpoints store it (format v2), as they store the lists.
     std::vector<double>& cost = rebuild_scratch.cost;
@@ -675,112 +639,17 @@ void Simulation::Impl::Partition(const std::vector<uint32_t>* saved) {
     cost[0] = 0.0;
     for (std::size_t i = 0; i < n; ++i) cost[i + 1] = cost[i] + ParticleCost(i);
     // Each home (a slab of HomeZones, else a share of the cost) is split so that the chunks at
-    // its ends are smaller: the weights fall geometrically from 1 in the middle to
-    // kEndChunkWeight at both ends. The last chunks a thread runs (its own last, or those it
-    // takes from the back of another home) are then small, so the threads finish closer
-    // together, and the next home's chunks wait for a quick first chunk. Equal chunks when
-    // options.num_chunks is set, so that the chunks do not depend on the thread count.
-    const int per_home = nc / threads;
-    const bool slabs = home_begin.size() == std::size_t(threads) + 1 && home_begin.back() == n &&
-                       nc == per_home * threads;
-    const bool shaped = options.num_chunks == 0 && per_home > 2 && nc == per_home * threads;
-    std::vector<double> home_share(per_home + 1, 0.0);  // cumulative, of one home
-    for (int j = 0; j < per_home; ++j) {
-      const double half = 0.5 * (per_home - 1);
-      home_share[j + 1] =
-          home_share[j] + (shaped ? std::pow(kEndChunkWeight, std::abs(j - half) / half) : 1.0);
-    }
-    auto share_before = [&](int c) {  // of the whole cost, before chunk c
-      if (!shaped) return static_cast<double>(c) / nc;
-      return (c / per_home + home_share[c % per_home] / home_share[per_home]) / threads;
-    };
-    std::size_t i = 0;
-    for (int c = 1; c < nc; ++c) {
-      double target = cost[n] * share_before(c);
-      if (slabs) {  // the home's own cost; its first chunk starts at the home's first particle
-        const int h = c / per_home, j = c % per_home;
-        const double lo = cost[home_begin[h]], hi = cost[home_begin[h + 1]];
-        target = lo + (hi - lo) * (shaped ? home_share[j] / home_share[per_home]
-                                          : static_cast<double>(j) / per_home);
-      }
-      while (i < n && cost[i] < target) ++i;
-      part[c] = static_cast<uint32_t>(i);
-    }
+    // its ends are smaller. The last chunks a thread runs (its own last, or those it takes
+    // from the back of another home) are then small, so the threads finish closer together,
+    // and the next home's chunks wait for a quick first chunk. Equal chunks when they do not
+    // follow the thread count (options.num_chunks, thread_independent_chunks).
+    internal::DrawChunkRanges(cost, nc, threads, home_begin, ChunksFollowThreads(), kEndChunkWeight,
+                              plan.part);
   }
-  // Ghosts: the particles of later chunks that chunk c's pairs touch, compacted (sorted by
-  // index) so that the reduction reads only them.
-  ghost_ids.resize(nc);
-  if (nc > 1) {
-    ResizeForOverwrite(nbr_row, nbr.size());
-  } else {
-    nbr_row.clear();
-  }
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (int c = 0; c < nc; ++c) {
-    std::vector<uint32_t>& ids = ghost_ids[c];
-    ids.clear();
-    if (nc == 1) continue;
-    const uint32_t end = part[c + 1];
-    const uint32_t kb = nbr_offsets[part[c]], ke = nbr_offsets[end];
-    for (uint32_t k = kb; k < ke; ++k) {
-      if (nbr[k] >= end) ids.push_back(nbr[k]);
-    }
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  }
-  ghost_base.assign(nc + 1, 0);
-  for (int c = 0; c < nc; ++c) ghost_base[c + 1] = ghost_base[c] + ghost_ids[c].size();
-  const std::size_t rows = n + ghost_base[nc];
+  internal::BuildChunkPlan(nbr_offsets, nbr, threads, plan);
+  const std::size_t rows = n + plan.ghost_rows();
   if (acc.capacity() < 6 * rows) acc.reserve(6 * rows + 6 * rows / 4);
   acc.resize(6 * rows);  // keeps the particles' rows (FillHot's forces)
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (int c = 0; c < nc; ++c) {
-    if (nc == 1) continue;
-    const std::vector<uint32_t>& ids = ghost_ids[c];
-    const uint32_t end = part[c + 1];
-    const uint32_t base = static_cast<uint32_t>(n) + ghost_base[c];
-    for (uint32_t k = nbr_offsets[part[c]]; k < nbr_offsets[end]; ++k) {
-      const uint32_t j = nbr[k];
-      nbr_row[k] = j < end ? j
-                           : base + static_cast<uint32_t>(
-                                        std::lower_bound(ids.begin(), ids.end(), j) - ids.begin());
-    }
-  }
-  // Reduction lists: chunk s ascending, then particle ascending, grouped by the owner's chunk
-  // (a stable counting sort).
-  reduce_begin.assign(nc + 1, 0);
-  for (int s = 0; s < nc; ++s) {
-    for (uint32_t j : ghost_ids[s]) {
-      ++reduce_begin[std::upper_bound(part.begin(), part.end(), j) - part.begin()];
-    }
-  }
-  for (int c = 0; c < nc; ++c) reduce_begin[c + 1] += reduce_begin[c];
-  ResizeForOverwrite(reduce_from, reduce_begin[nc]);
-  ResizeForOverwrite(reduce_to, reduce_begin[nc]);
-  {
-    std::vector<uint32_t> fill(reduce_begin.begin(), reduce_begin.end() - 1);
-    for (int s = 0; s < nc; ++s) {
-      const std::vector<uint32_t>& ids = ghost_ids[s];
-      for (std::size_t slot = 0; slot < ids.size(); ++slot) {
-        const uint32_t j = ids[slot];
-        const auto c = std::upper_bound(part.begin(), part.end(), j) - part.begin() - 1;
-        reduce_from[fill[c]] = static_cast<uint32_t>(n + ghost_base[s] + slot);
-        reduce_to[fill[c]++] = j;
-      }
-    }
-  }
-  // Dependencies: the distinct writers of each chunk's reduction entries (sorted by writer).
-  dep_begin.assign(nc + 1, 0);
-  dep_chunk.clear();
-  for (int c = 0; c < nc; ++c) {
-    for (uint32_t e = reduce_begin[c]; e < reduce_begin[c + 1]; ++e) {
-      const uint32_t row = reduce_from[e] - static_cast<uint32_t>(n);
-      const auto w = static_cast<uint32_t>(
-          std::upper_bound(ghost_base.begin(), ghost_base.end(), row) - ghost_base.begin() - 1);
-      if (dep_chunk.size() == dep_begin[c] || dep_chunk.back() != w) dep_chunk.push_back(w);
-    }
-    dep_begin[c + 1] = static_cast<uint32_t>(dep_chunk.size());
-  }
   chunk_done.Resize(nc);
   chunk_wall_force.assign(std::size_t(nc) * walls.size(), Vec3{});
   chunk_wall_torque.assign(std::size_t(nc) * walls.size(), Vec3{});
@@ -838,27 +707,14 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
   ++rebuilds;
   need_rebuild = false;
   const std::size_t old_n = store.size();
-  const std::size_t old_list_n = nbr_offsets.empty() ? 0 : nbr_offsets.size() - 1;
   auto a = ParticleStoreAccess::Get(store);
   RebuildScratch& sc = rebuild_scratch;
   // Keep set: not removed, inside the domain box.
   std::vector<uint32_t>& keep = sc.keep;
-  ResizeForOverwrite(keep, old_n);
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < old_n; ++i) {
-    if (remove && (*remove)[i]) continue;
-    if (options.domain_min_m) {
-      const Vec3 &lo = *options.domain_min_m, &hi = *options.domain_max_m;
-      if (!(a.x[i] >= lo.x && a.x[i] <= hi.x && a.y[i] >= lo.y && a.y[i] <= hi.y &&
-            a.z[i] >= lo.z && a.z[i] <= hi.z)) {
-        ++lost;
-        continue;
-      }
-    }
-    keep[kept++] = static_cast<uint32_t>(i);
-  }
-  keep.resize(kept);
-  const std::size_t n = kept;
+  lost += static_cast<int64_t>(internal::KeptParticles({a.x, old_n}, {a.y, old_n}, {a.z, old_n},
+                                                       remove, options.domain_min_m,
+                                                       options.domain_max_m, keep));
+  const std::size_t n = keep.size();
   const int nt = ThreadsFor(n);
   // Spatial order of the kept particles: by home slab (HomeZones), then the Morton order of
   // cells about one diameter wide.
@@ -927,47 +783,10 @@ void Simulation::Impl::Rebuild(const std::vector<uint8_t>* remove) {
   BuildWallCandidates();
   AssignReusing(wall_state, wall_cand.size(), ContactState{});
   // Contact history follows its pair through the reordering.
-  const bool had_history = old_list_n > 0;
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!had_history) continue;
-    const uint32_t oi = order[i];
-    for (uint32_t k = nbr_offsets[i]; k < nbr_offsets[i + 1]; ++k) {
-      const uint32_t oj = order[nbr[k]];
-      bool found = false;
-      if (oi < old_list_n) {
-        for (uint32_t q = old_nbr_offsets[oi]; q < old_nbr_offsets[oi + 1]; ++q) {
-          if (old_nbr[q] == oj) {
-            if (old_nbr_state[q].active()) nbr_state[k] = old_nbr_state[q];
-            found = true;
-            break;
-          }
-        }
-      }
-      if (!found && oj < old_list_n) {
-        for (uint32_t q = old_nbr_offsets[oj]; q < old_nbr_offsets[oj + 1]; ++q) {
-          if (old_nbr[q] == oi) {
-            if (old_nbr_state[q].active()) {
-              nbr_state[k] = old_nbr_state[q];
-              nbr_state[k].tangential_spring = -nbr_state[k].tangential_spring;
-            }
-            break;
-          }
-        }
-      }
-    }
-    if (oi < old_list_n && oi + 1 < old_wall_offsets.size()) {
-      for (uint32_t k = wall_offsets[i]; k < wall_offsets[i + 1]; ++k) {
-        for (uint32_t q = old_wall_offsets[oi]; q < old_wall_offsets[oi + 1]; ++q) {
-          if (old_wall_cand[q].wall == wall_cand[k].wall &&
-              old_wall_cand[q].feature == wall_cand[k].feature) {
-            if (old_wall_state[q].active()) wall_state[k] = old_wall_state[q];
-            break;
-          }
-        }
-      }
-    }
-  }
+  internal::TransferContactHistory(
+      std::span<const uint32_t>(order.data(), n),
+      {old_nbr_offsets, old_nbr, old_nbr_state, old_wall_offsets, old_wall_cand, old_wall_state},
+      {nbr_offsets, nbr, nbr_state, wall_offsets, wall_cand, wall_state}, nt);
   x0.assign(a.x, a.x + n);
   y0.assign(a.y, a.y + n);
   z0.assign(a.z, a.z + n);
@@ -1030,8 +849,8 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
         std::size_t kept = 0;
         for (const int c : pending) {
           bool ready = true;
-          for (uint32_t d = dep_begin[c]; d < dep_begin[c + 1] && ready; ++d) {
-            ready = chunk_done.Done(static_cast<int>(dep_chunk[d]), pass);
+          for (uint32_t d = plan.dep_begin[c]; d < plan.dep_begin[c + 1] && ready; ++d) {
+            ready = chunk_done.Done(static_cast<int>(plan.dep_chunk[d]), pass);
           }
           if (!ready) {
             pending[kept++] = c;
@@ -1055,23 +874,23 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
     };
     double* acc_data = acc.data();
     // The acc row of each candidate's neighbour (ghost rows for later chunks).
-    const uint32_t* nrow = chunks > 1 ? nbr_row.data() : nbr.data();
+    const uint32_t* nrow = chunks > 1 ? plan.nbr_row.data() : nbr.data();
     // Written per contact, so kept on this thread's stack: vectors shared between threads
     // (their headers, or small heap blocks next to each other) would share cache lines.
     absl::InlinedVector<Vec3, 4> wf(nw), wt(nw);
-    absl::InlinedVector<WallHit, 16> hits;
+    internal::WallHits hits;
     int64_t pc = 0, wc = 0;
     ContactGeometry g;
     g.dt = step_dt;
     ContactForces out;
     PairBatch& pb = thread_batch[t];
     for (int chunk; (chunk = force_queue.Next(t)) >= 0;) {
-      const uint32_t begin = part[chunk], end = part[chunk + 1];
+      const uint32_t begin = plan.part[chunk], end = plan.part[chunk + 1];
       std::fill(acc_data + 6 * std::size_t(begin), acc_data + 6 * std::size_t(end), 0.0);
       // The writer clears its ghost rows (the owner only reads them in ReduceGhosts): a line
       // then crosses between the cores once per step instead of twice.
-      std::fill(acc_data + 6 * (n + ghost_base[chunk]), acc_data + 6 * (n + ghost_base[chunk + 1]),
-                0.0);
+      std::fill(acc_data + 6 * (n + plan.ghost_base[chunk]),
+                acc_data + 6 * (n + plan.ghost_base[chunk + 1]), 0.0);
       std::fill(wf.begin(), wf.end(), Vec3{});
       std::fill(wt.begin(), wt.end(), Vec3{});
       // Batches of particles: pass 1 keeps the touching candidates (branch-free distance test),
@@ -1290,98 +1109,17 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
               const ContactCoefficients& c = cf[mi * nm + wall.spec.material];
               const double touch = ri + range2_extra;
               hits.clear();
-              for (uint32_t q = k; q < kend; ++q) {
-                WallHit h;
-                h.k = q;
-                if (wall.kind == WallKind::kMesh) {
-                  const uint32_t tri = wall_cand[q].feature;
-                  const internal::MeshTriangle& T = wall.mesh.triangles[tri];
-                  // The distance to the triangle is at least the distance to its plane.
-                  const double plane = Dot(X - T.a, T.normal);
-                  if (plane >= touch || plane <= -touch) {
-                    if (wall_state[q].flags) wall_state[q] = ContactState{};
-                    continue;
-                  }
-                  const auto cp = internal::ClosestPointOnTriangle(T, X);
-                  h.point = cp.point;
-                  h.feature = cp.feature;
-                  h.triangle = tri;
-                  h.feature_id = cp.feature == Feature::kFace   ? tri
-                                 : cp.feature == Feature::kEdge ? T.e[cp.local]
-                                                                : T.v[cp.local];
-                  const Vec3 e = X - cp.point;
-                  h.distance = std::sqrt(Norm2(e));
-                } else {
-                  Vec3 nrm;
-                  AnalyticClosest(wall, X, h.point, nrm, h.distance);
-                }
-                if (h.distance < touch) {
-                  hits.push_back(h);
-                } else if (wall_state[q].flags) {
-                  wall_state[q] = ContactState{};
-                }
-              }
+              internal::FindWallHits(wall, X, touch, wall_cand.data(), k, kend, wall_state.data(),
+                                     hits);
               if (wall.kind == WallKind::kMesh && hits.size() > 1) {
-                // One contact per feature: an edge (vertex) covered by a touched face (face or
-                // edge) of an adjacent triangle is dropped, duplicates of one feature merged;
-                // the history of a dropped contact moves to the one that covers it.
-                auto covers = [&](const WallHit& big, const WallHit& small) {
-                  const internal::MeshTriangle& T = wall.mesh.triangles[big.triangle];
-                  if (small.feature == Feature::kEdge) {
-                    if (big.feature == Feature::kFace) {
-                      return T.e[0] == small.feature_id || T.e[1] == small.feature_id ||
-                             T.e[2] == small.feature_id;
-                    }
-                    return big.feature == Feature::kEdge && big.feature_id == small.feature_id;
-                  }
-                  if (small.feature == Feature::kVertex) {
-                    if (big.feature == Feature::kFace) {
-                      return T.v[0] == small.feature_id || T.v[1] == small.feature_id ||
-                             T.v[2] == small.feature_id;
-                    }
-                    if (big.feature == Feature::kEdge) {
-                      const auto& ev = wall.mesh.edge_vertices[big.feature_id];
-                      return ev[0] == small.feature_id || ev[1] == small.feature_id;
-                    }
-                    return big.feature == Feature::kVertex && big.feature_id == small.feature_id;
-                  }
-                  return big.feature == Feature::kFace && big.feature_id == small.feature_id;
-                };
-                for (std::size_t p = 0; p < hits.size(); ++p) {
-                  WallHit& h = hits[p];
-                  for (std::size_t q = 0; q < hits.size() && h.keep; ++q) {
-                    if (q == p || !hits[q].keep) continue;
-                    const WallHit& o = hits[q];
-                    const bool same = o.feature == h.feature && o.feature_id == h.feature_id;
-                    if (!covers(o, h)) continue;
-                    // Of duplicates keep the one with live history, else the first.
-                    if (same && !(wall_state[h.k].active() == wall_state[o.k].active()
-                                      ? q < p
-                                      : wall_state[o.k].active())) {
-                      continue;
-                    }
-                    h.keep = false;
-                    if (wall_state[h.k].active() && !wall_state[o.k].active()) {
-                      wall_state[o.k] = wall_state[h.k];
-                    }
-                    wall_state[h.k] = ContactState{};
-                  }
-                }
+                internal::MergeMeshFeatureHits(wall.mesh, std::span<WallHit>(hits),
+                                               wall_state.data());
               }
               const Mat3 rot = PoseRotation(wall.pose);
               const Vec3 ref = wall.pose.ToWorld(wall.torque_reference_body);
               for (const WallHit& h : hits) {
                 if (!h.keep) continue;
-                Vec3 nb_body;
-                if (wall.kind == WallKind::kMesh) {
-                  nb_body = h.distance > 0.0 ? (1.0 / h.distance) * (X - h.point)
-                                             : wall.mesh.triangles[h.triangle].normal;
-                } else {
-                  Vec3 cp;
-                  double dist;
-                  AnalyticClosest(wall, X, cp, nb_body, dist);
-                }
-                g.normal = rot * nb_body;
+                g.normal = rot * internal::WallContactNormalBody(wall, X, h);
                 g.overlap = ri - h.distance;
                 const double ai = ri - 0.5 * g.overlap;
                 const Vec3 contact = x - ai * g.normal;
@@ -1495,7 +1233,7 @@ double Simulation::Impl::KickChunk(int c) {
   const double* acc_data = acc.data();
   const double *px0 = x0.data(), *py0 = y0.data(), *pz0 = z0.data();
   double m2 = 0.0;
-  for (uint32_t i = part[c], end = part[c + 1]; i < end; ++i) {
+  for (uint32_t i = plan.part[c], end = plan.part[c + 1]; i < end; ++i) {
     double* hh = hot_data + 12 * std::size_t(i);
     const double* f = acc_data + 6 * std::size_t(i);
     if constexpr (kSecondKick) HalfKick(hh, f, h, g);
@@ -1559,9 +1297,9 @@ void Simulation::Impl::SyncStore() {
 // fixed chunk order (bitwise reproducible). Called inside a parallel region.
 void Simulation::Impl::ReduceGhosts(int c) {
   double* a = acc.data();
-  for (uint32_t e = reduce_begin[c]; e < reduce_begin[c + 1]; ++e) {
-    const double* q = a + 6 * std::size_t(reduce_from[e]);
-    double* p = a + 6 * std::size_t(reduce_to[e]);
+  for (uint32_t e = plan.reduce_begin[c]; e < plan.reduce_begin[c + 1]; ++e) {
+    const double* q = a + 6 * std::size_t(plan.reduce_from[e]);
+    double* p = a + 6 * std::size_t(plan.reduce_to[e]);
     for (int k = 0; k < 6; ++k) p[k] += q[k];
   }
 }
@@ -1729,8 +1467,7 @@ SimulationStats Simulation::stats() const {
        sizeof(ContactState);
   b += (m.wall_cand.capacity() + m.old_wall_cand.capacity()) * sizeof(WallCandidate);
   b += m.acc.capacity() * 8;  // forces and ghost rows
-  for (const auto& v : m.ghost_ids) b += v.capacity() * 4;
-  b += (m.nbr_row.capacity() + m.reduce_from.capacity() + m.reduce_to.capacity()) * 4;
+  b += m.plan.memory_bytes();
   b += m.builder.memory_bytes() + m.order.capacity() * 4 + m.hot.capacity() * 8;
   const Impl::RebuildScratch& sc = m.rebuild_scratch;
   b += (sc.keep.capacity() + sc.sub.capacity()) * 4 +
@@ -1748,7 +1485,7 @@ SimulationStats Simulation::stats() const {
   s.seconds_force = m.seconds_force;
   s.seconds_integrate = m.seconds_integrate;
   s.seconds_waiting = m.seconds_waiting;
-  s.chunk_ranges = m.part;
+  s.chunk_ranges = m.plan.part;
   s.chunks_moved = m.force_queue.moved();  // integrate_queue hands out homes only
   s.batch_kernel = internal::ActiveBatchKernel().name;
   return s;

@@ -10,55 +10,14 @@
 
 #include "absl/functional/function_ref.h"
 #include "blendsim/dem/simulation.h"
+#include "chunk_plan.h"
 #include "chunk_queue.h"
 #include "contact/contact.h"
 #include "neighbor.h"
+#include "wall_contacts.h"
 #include "wall_geometry.h"
 
 namespace blendsim::dem {
-
-namespace internal {
-
-enum class WallKind : uint8_t { kPlane, kCylinder, kMesh };
-
-struct WallRuntime {
-  WallSpec spec;  // as given (the mesh triangles live in `mesh`)
-  WallKind kind = WallKind::kPlane;
-  Vec3 point;   // plane point / cylinder axis point (body frame)
-  Vec3 normal;  // plane normal / cylinder axis (unit)
-  double radius = 0.0;
-  bool inside = true;
-  bool finite = false;
-  double axial_min = 0.0, axial_max = 0.0;
-  MeshGeometry mesh;
-  Vec3 torque_reference_body;
-  MotionState motion;
-  WallPose pose;  // at the current time
-  // Neighbour bookkeeping: pose at the last rebuild and the region of the wall that matters.
-  Mat3 rebuild_rotation;
-  Vec3 rebuild_translation;
-  Vec3 region_center_body;
-  double region_radius = 0.0;
-  WallLoad load;
-};
-
-struct WallCandidate {
-  uint32_t wall = 0;
-  uint32_t feature = 0;  // triangle index for meshes, 0 otherwise
-};
-
-// A touching (or tensile-range) wall contact found in one step, before feature dedupe.
-struct WallHit {
-  uint32_t k = 0;  // candidate entry
-  Vec3 point;      // closest point, body frame
-  double distance = 0.0;
-  Feature feature = Feature::kFace;
-  uint32_t feature_id = 0;  // triangle / edge / vertex id
-  uint32_t triangle = 0;
-  bool keep = true;
-};
-
-}  // namespace internal
 
 class Simulation::Impl {
  public:
@@ -115,27 +74,11 @@ class Simulation::Impl {
 
   // --- scratch (not state) ---
   internal::PairListBuilder builder;
-  std::vector<uint32_t> part;  // chunk c is particles [part[c], part[c+1])
+  // Chunk ranges, ghost rows, reduction lists and dependencies (Partition).
+  internal::ChunkPlan plan;
   // Thread h's home is particles [home_begin[h], home_begin[h + 1]) as the last rebuild sorted
   // them (HomeZones); empty where the homes are shares of the cost along the Morton order.
   std::vector<uint32_t> home_begin;
-  // Ghost rows: chunk c accumulates the forces of its pairs on particles of later chunks in
-  // rows of its own after the particles' rows in `acc`: rows [n + ghost_base[c], n +
-  // ghost_base[c + 1]), one per particle of ghost_ids[c] (sorted). For a candidate k of chunk
-  // c, nbr_row[k] is the acc row its force on nbr[k] goes to (nbr[k] itself inside the chunk),
-  // so the scatter needs no branch; empty with one chunk (the row is nbr[k]).
-  std::vector<uint32_t> ghost_base;
-  std::vector<std::vector<uint32_t>> ghost_ids;
-  std::vector<uint32_t> nbr_row;
-  // What ReduceGhosts(c) adds: entries [reduce_begin[c], reduce_begin[c + 1]) of reduce_from
-  // (a ghost row) and reduce_to (a particle of chunk c), sorted by (writing chunk, particle):
-  // the fixed order of the sums.
-  std::vector<uint32_t> reduce_begin, reduce_from, reduce_to;
-  // The chunks whose force loops write ghost rows into chunk c (and read its particles'
-  // rows): dep_chunk[dep_begin[c] .. dep_begin[c + 1]), ascending, all earlier than c. Once
-  // they and c are done, c's forces are final and nobody reads its rows in this pass any
-  // more, so it can be kicked and drifted while other chunks' forces still run.
-  std::vector<uint32_t> dep_begin, dep_chunk;
   internal::ChunkDone chunk_done;
   uint64_t force_pass = 0;  // numbers the force passes for chunk_done
   // Wall loads of chunk c: chunk_wall_force[c * walls.size() + w] (summed in chunk order).
@@ -199,7 +142,9 @@ class Simulation::Impl {
     return static_cast<int>(
         std::clamp<std::size_t>(n / kParticlesPerThread, 1, static_cast<std::size_t>(max_threads)));
   }
-  // options.num_chunks if set; else one chunk on one thread (no ghosts), else 1 to
+  // options.num_chunks if set; else, with options.thread_independent_chunks, one per
+  // kParticlesPerChunk particles (1 to kMaxThreadIndependentChunks, from n alone); else one
+  // chunk on one thread (no ghosts), else 1 to
   // kChunksPerThread per thread, so that a slow core's share can move (ChunkQueue), and at
   // least kParticlesPerChunk particles each. A whole number per thread: with 19 chunks on 2
   // threads one home held 10, so a chunk changed core every step and the integration, which
@@ -207,11 +152,23 @@ class Simulation::Impl {
   // ran 2-4 % faster than 19, interleaved runs).
   int ChunksFor(std::size_t n) const {
     if (options.num_chunks > 0) return options.num_chunks;
+    if (options.thread_independent_chunks) {
+      return static_cast<int>(std::clamp<std::size_t>(
+          n / kParticlesPerChunk, 1,
+          static_cast<std::size_t>(SimulationOptions::kMaxThreadIndependentChunks)));
+    }
     const int nt = ThreadsFor(n);
     if (nt == 1) return 1;
     const std::size_t per_thread = std::clamp<std::size_t>(
         n / (kParticlesPerChunk * std::size_t(nt)), 1, std::size_t(kChunksPerThread));
     return static_cast<int>(per_thread * std::size_t(nt));
+  }
+
+  // Whether the automatic chunks follow the thread count: then the homes are slabs
+  // (HomeZones) and the chunks at a home's ends are small (Partition). Otherwise the chunks
+  // are equal shares of the cost along the Morton order, whatever the thread count.
+  bool ChunksFollowThreads() const {
+    return options.num_chunks == 0 && !options.thread_independent_chunks;
   }
 
   void UpdateWallPoses();

@@ -1,7 +1,8 @@
 # DEM tests: unit (parsers, validation, rules) and physics (scenario tests against closed forms).
 blendsim_test(dem_unit_test LABELS unit
   SOURCES materials_test.cc stl_test.cc config_test.cc chunk_queue_test.cc hertz_batch_test.cc
-          law_parameters_test.cc
+          law_parameters_test.cc chunk_plan_test.cc wall_contacts_test.cc
+          rebuild_test.cc
   DEPS blendsim_dem)
 target_include_directories(dem_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 

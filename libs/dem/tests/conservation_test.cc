@@ -284,6 +284,95 @@ TEST(Determinism, FixedChunksGiveTheSameBitsOnOneTwoAndThreeThreads) {
   EXPECT_EQ(two_chunks % 2, 0u);
 }
 
+// Thread-independent chunks (calibration trials, sweep children: any worker may run them):
+// the count follows n alone, n / 512 = 3 here, and the ranges are equal cost shares of the
+// Morton order, so 1, 2 and 3 threads give the same chunks and the same bits.
+TEST(Determinism, ThreadIndependentChunksGiveTheSameBitsOnOneTwoAndThreeThreads) {
+  std::vector<std::unique_ptr<Simulation>> runs;
+  for (int threads : {1, 2, 3}) {
+    SimulationConfig cfg = DrumConfig(threads);
+    cfg.options.thread_independent_chunks = true;
+    runs.push_back(MustCreate(std::move(cfg)));
+    runs.back()->Step(1500);
+  }
+  const std::size_t n = runs[0]->particles().size();
+  ASSERT_GE(n, 3 * 512u);  // large enough to run on three threads
+  ASSERT_LT(n, 4 * 512u);
+  EXPECT_GT(runs[0]->stats().neighbor_rebuilds, 1);
+  EXPECT_EQ(runs[0]->stats().chunk_ranges.size(), 4u);
+  for (int r : {1, 2}) {
+    EXPECT_EQ(runs[r]->stats().chunk_ranges, runs[0]->stats().chunk_ranges) << r;
+    EXPECT_TRUE(SameState(*runs[0], *runs[r])) << r;
+  }
+  // The same bed with chunks that follow the threads: 1 chunk on one thread, slabs on two.
+  auto one = MustCreate(DrumConfig(1));
+  one->Step(1500);
+  EXPECT_EQ(one->stats().chunk_ranges.size(), 2u);
+  EXPECT_FALSE(SameState(*one, *runs[0]));
+}
+
+// A bed filled in batches and then partly emptied: the chunk count follows n at each rebuild
+// (1, 3, 4 chunks, then fewer), the same on 1, 2 and 3 threads, and a checkpoint written on
+// two threads resumes on three with the bits of the uninterrupted one-thread run.
+TEST(Determinism, ThreadIndependentChunksFollowTheParticleCountWhileFillingAndEmptying) {
+  const std::vector<ParticleInit> bed = DrumConfig(1).particles;
+  std::vector<ParticleInit> first, second, third;
+  for (std::size_t i = 0; i < bed.size(); ++i) (i % 2 == 0 ? first : second).push_back(bed[i]);
+  for (int i = 0; i < 20; ++i)  // a layer above the bed
+    for (int j = 0; j < 12; ++j)
+      for (int k = 0; k < 2; ++k) {
+        const Vec3 x{-0.024 + i * 2.4e-3, -0.0135 + j * 2.3e-3, 0.002 + k * 2.4e-3};
+        if (x.x * x.x + x.z * x.z < 0.0285 * 0.0285) third.push_back(Sphere(x, {}, 1e-3));
+      }
+  auto config = [&](int threads) {
+    SimulationConfig cfg = DrumConfig(threads);
+    cfg.options.thread_independent_chunks = true;
+    cfg.particles = first;
+    return cfg;
+  };
+  auto chunks = [](const Simulation& sim) { return sim.stats().chunk_ranges.size() - 1; };
+  // Runs the schedule from step `from` (0, 300, ... in units of 300 steps) to `to`.
+  auto run = [&](Simulation& sim, int from, int to, std::vector<std::size_t>* counts) {
+    for (int phase = from; phase < to; ++phase) {
+      if (phase == 1) {
+        ASSERT_TRUE(sim.AddParticles(second).ok());
+      }
+      if (phase == 2) {
+        ASSERT_TRUE(sim.AddParticles(third).ok());
+      }
+      if (phase == 3) {
+        const auto x = sim.particles().x();
+        ASSERT_GT(sim.RemoveParticlesIf([&](std::size_t i) { return x[i] > 0.0; }), 500u);
+      }
+      sim.Step(300);
+      if (counts) counts->push_back(chunks(sim));
+    }
+  };
+  std::vector<std::unique_ptr<Simulation>> runs;
+  std::vector<std::size_t> counts;
+  for (int threads : {1, 2, 3}) {
+    runs.push_back(MustCreate(config(threads)));
+    run(*runs.back(), 0, 5, threads == 1 ? &counts : nullptr);
+  }
+  ASSERT_EQ(counts.size(), 5u);
+  EXPECT_EQ(counts[0], 1u);  // 984 particles
+  EXPECT_EQ(counts[1], 3u);  // 1968
+  EXPECT_EQ(counts[2], 4u);  // + the layer above
+  EXPECT_LT(counts[3], counts[2]);
+  EXPECT_TRUE(SameState(*runs[0], *runs[1]));
+  EXPECT_TRUE(SameState(*runs[0], *runs[2]));
+  EXPECT_EQ(runs[2]->stats().chunk_ranges, runs[0]->stats().chunk_ranges);
+  // Interrupted after the second batch on two threads, resumed on three.
+  auto writer = MustCreate(config(2));
+  run(*writer, 0, 3, nullptr);
+  std::stringstream buffer;
+  ASSERT_TRUE(writer->WriteCheckpoint(buffer).ok());
+  auto resumed = MustCreate(config(3));
+  ASSERT_TRUE(resumed->ReadCheckpoint(buffer).ok());
+  run(*resumed, 3, 5, nullptr);
+  EXPECT_TRUE(SameState(*runs[0], *resumed));
+}
+
 // A run gives the same bits whichever variant of the contact kernel (one per instruction set,
 // chosen at run time) the CPU running it takes: a 24-core AVX-512 server and an AVX2 laptop
 // agree. Every variant this CPU runs against the x86-64 baseline.

@@ -64,6 +64,15 @@ struct SimulationOptions {
   // only, so a fixed count gives bitwise the same run on any number of threads.
   int num_chunks = 0;
   static constexpr int kMaxChunks = 4096;
+  // With num_chunks = 0: draw the automatic chunks from the particle count alone,
+  // clamp(n / 512, 1, kMaxThreadIndependentChunks), cut as equal shares of the cost along the
+  // Morton order (no slabs per thread, no shaped end chunks), so that a run gives the same bits
+  // on any number of threads, also when particles are inserted or removed (the count follows
+  // n at each rebuild). For jobs that may run on any worker (calibration trials, sweep
+  // children). Off: the automatic chunks follow the thread count. Not part of the checkpoint
+  // fingerprint (as num_chunks is not): chunks change the rounding, not the physics.
+  bool thread_independent_chunks = false;
+  static constexpr int kMaxThreadIndependentChunks = 48;
   // Which normal force caps friction, |F_t| <= mu_s F_load (docs/dem.md "Which normal force
   // caps friction"): the total normal force max(F_elastic + F_damping, 0), as LIGGGHTS
   // (tangential_model_history.h: xmu |Fn|); or the elastic Hertz force alone (JKR: the
