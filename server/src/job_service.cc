@@ -30,6 +30,7 @@ absl::Status CheckSpec(const v1::JobSpec& spec, const blendsim::spec::JobFiles& 
     if (absl::Status s = blendsim::spec::ValidateJobSpec(spec); !s.ok()) return s;
     if (absl::Status s = blendsim::spec::CheckJobFiles(spec, files); !s.ok()) return s;
     BLENDSIM_ASSIGN_OR_RETURN(std::vector<v1::JobSpec> children, kind->Children(spec));
+    RunAnywhere(children);  // as queued
     std::vector<std::string> problems;
     for (size_t i = 0; i < children.size() && problems.size() < 20; ++i) {
       if (absl::Status s = CheckSpec(children[i], files, config); !s.ok()) {
@@ -210,6 +211,7 @@ absl::Status JobServiceImpl::Submit(const grpc::ServerContext& context,
   if (const ParentKind* kind = FindParentKind(request.spec())) {
     // A parent and every child in one transaction (CheckSpec has checked each child).
     BLENDSIM_ASSIGN_OR_RETURN(std::vector<v1::JobSpec> specs, kind->Children(request.spec()));
+    RunAnywhere(specs);
     std::vector<jobstore::NewJob> children;
     for (const v1::JobSpec& child : specs) children.push_back(new_job(child));
     job.files.clear();  // the children hold the files

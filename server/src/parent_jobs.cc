@@ -65,6 +65,12 @@ const ParentKind* FindParentKind(const v1::JobSpec& spec) {
   return ParentKindFor(spec.kind_case());
 }
 
+void RunAnywhere(std::vector<v1::JobSpec>& children) {
+  for (v1::JobSpec& child : children) {
+    if (child.engine().chunks() == 0) child.mutable_engine()->set_thread_independent_chunks(true);
+  }
+}
+
 absl::StatusOr<int> ParentCoordinator::AdvanceAll() {
   BLENDSIM_ASSIGN_OR_RETURN(std::vector<int64_t> parents, d_.store->ActiveParents());
   int finished = 0;
@@ -147,6 +153,7 @@ absl::StatusOr<bool> ParentCoordinator::Advance(int64_t parent_id) {
   }
   if (kind->adaptive() && !parent.cancel_requested) {
     absl::StatusOr<std::vector<v1::JobSpec>> more = kind->MoreChildren(spec, results);
+    if (more.ok()) RunAnywhere(*more);
     absl::Status valid = more.status();
     for (size_t i = 0; valid.ok() && i < more->size(); ++i) {
       valid = spec::ValidateJobSpec((*more)[i]);

@@ -79,6 +79,13 @@ inline constexpr double kMaxParentSeriesPoints = 2e6;  // about 250 MB of points
 // The kind of a parent spec, or nullptr for an ordinary job.
 const ParentKind* FindParentKind(const v1::JobSpec& spec);
 
+// Makes children give the same bits on whichever worker claims them, with any `--threads`:
+// each child that leaves `engine.chunks` at 0 gets `engine.thread_independent_chunks`, so that
+// a calibration's trials, a sweep's points and a study's replicates compare like with like,
+// and a retried child resumed on another host continues bit for bit. Applied to every child
+// the server queues (at submit and for an adaptive kind's later batches).
+void RunAnywhere(std::vector<v1::JobSpec>& children);
+
 class ParentCoordinator {
  public:
   explicit ParentCoordinator(ServiceDeps deps) : d_(deps) {}

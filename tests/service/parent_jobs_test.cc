@@ -92,6 +92,15 @@ TEST_F(ParentJobsTest, ASweepRunsEachChildOnceThroughServerAndWorkerKills) {
     children.insert(job.job_id());
   }
   EXPECT_EQ(children.size(), 12u);
+  // The children run with chunks drawn from their particle count, not the worker's threads.
+  for (const std::string& child : children) {
+    v1::GetJobRequest request;
+    request.set_job_id(child);
+    request.set_include_spec(true);
+    v1::Job job;
+    ASSERT_TRUE(env_->JobStub()->GetJob(env_->Context(alice_).get(), request, &job).ok());
+    EXPECT_TRUE(job.spec().engine().thread_independent_chunks()) << child;
+  }
 
   // The parent's table: one row per child with its values and outputs.
   const auto table = env_->dir() / "sweep.csv";
