@@ -17,6 +17,7 @@
 #include "buffers.h"
 #include "chunk_plan.h"
 #include "contact/hertz_mindlin_batch.h"
+#include "contact/hertz_mindlin_law.h"
 #include "contact/registry.h"
 #include "rebuild.h"
 #include "simulation_impl.h"
@@ -1029,26 +1030,22 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
               const uint32_t k = bk[cc];
               const uint32_t j = nb[k];
               const double* hj = hot_data + 12 * std::size_t(j);
-              const double dx = xi - hj[0], dy = yi - hj[1], dz = zi - hj[2];
-              const double d2 = dx * dx + dy * dy + dz * dz;
-              const double rj = hj[3];
-              const double rsum = ri + rj;
-              const double d = std::sqrt(d2);
-              const double inv_d = 1.0 / d;
-              g.normal = Vec3{dx * inv_d, dy * inv_d, dz * inv_d};
-              g.overlap = rsum - d;
-              const double ai = ri - 0.5 * g.overlap, aj = rj - 0.5 * g.overlap;
-              const Vec3 wj{hj[8], hj[9], hj[10]};
-              g.relative_velocity =
-                  vi - Vec3{hj[4], hj[5], hj[6]} - Cross(ai * wi + aj * wj, g.normal);
-              g.relative_angular_velocity = wi - wj;
-              g.effective_radius = ri * rj / rsum;
-              const double ims = imi + hj[7];
-              g.effective_mass = ims > 0.0 ? 1.0 / ims : 0.0;
-              g.rolling_inverse_inertia = iii + hj[11];
-              g.roll_coupling = aj * hj[11] - ai * iii;
+              // The pair's geometry and its accumulation terms as the batch kernel computes
+              // them (contact/hertz_mindlin_law.h), for any law.
+              internal::law::ParticlePair<internal::ScalarNumbers> pair;
+              pair.separation = Vec3{xi - hj[0], yi - hj[1], zi - hj[2]};
+              pair.radius_i = ri;
+              pair.radius_j = hj[3];
+              pair.velocity_difference = vi - Vec3{hj[4], hj[5], hj[6]};
+              pair.spin_i = wi;
+              pair.spin_j = Vec3{hj[8], hj[9], hj[10]};
+              pair.inverse_mass_sum = imi + hj[7];
+              pair.inverse_inertia_i = iii;
+              pair.inverse_inertia_j = hj[11];
+              const internal::law::PairContact<internal::ScalarNumbers> contact =
+                  internal::law::PairContactGeometry<internal::ScalarNumbers>(pair, g.dt);
               const ContactCoefficients& c = cf[mi * nm + a.material[j]];
-              if (!EvaluateLaw<kModel>(g, c, st[k], out)) {
+              if (!EvaluateLaw<kModel>(contact.geometry, c, st[k], out)) {
                 st[k] = ContactState{};
                 act[k] = 0;
                 o_ok[cc] = 0.0;
@@ -1056,10 +1053,11 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
               }
               act[k] = st[k].flags != 0 ? 1 : 0;
               o_ok[cc] = 1.0;
-              const Vec3 f = out.normal_force * g.normal + out.tangential_force;
-              const Vec3 nxf = Cross(g.normal, out.tangential_force);
-              const Vec3 tiv = out.rolling_torque - ai * nxf;
-              const Vec3 tj = -aj * nxf - out.rolling_torque;
+              const internal::law::PairTerms<internal::ScalarNumbers> terms =
+                  internal::law::PairAccumulationTerms<internal::ScalarNumbers>(contact, out);
+              const Vec3& f = terms.force_i;
+              const Vec3& tiv = terms.torque_i;
+              const Vec3& tj = terms.torque_j;
               o_fx[cc] = f.x;
               o_fy[cc] = f.y;
               o_fz[cc] = f.z;

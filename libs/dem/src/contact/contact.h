@@ -11,23 +11,30 @@
 #include <vector>
 
 #include "blendsim/dem/vec3.h"
+#include "contact/numbers.h"
 
 namespace blendsim::dem::internal {
 
-struct ContactGeometry {
-  Vec3 normal;                           // unit, from the other body towards particle i
-  double overlap = 0.0;                  // [m]: r_i + r_j - distance (sphere-wall: r_i - distance)
-  Vec3 relative_velocity;                // v_i - v_other at the contact point [m/s]
-  Vec3 relative_angular_velocity;        // w_i - w_other [rad/s]
-  double effective_radius = 0.0;         // R* = r_i r_j / (r_i + r_j); sphere-wall: r_i [m]
-  double effective_mass = 0.0;           // m* [kg]; 0 when both bodies are immovable
-  double rolling_inverse_inertia = 0.0;  // 1/I_i + 1/I_other [1/(kg m^2)]
+// The contact's geometry for one contact (N = ScalarNumbers: ContactGeometry) or one per lane
+// (numbers.h).
+template <typename N>
+struct ContactGeometryOf {
+  using Real = typename N::Real;
+  using Vec = typename N::Vec;
+  Vec normal = {};                     // unit, from the other body towards particle i
+  Real overlap = {};                   // [m]: r_i + r_j - distance (sphere-wall: r_i - distance)
+  Vec relative_velocity = {};          // v_i - v_other at the contact point [m/s]
+  Vec relative_angular_velocity = {};  // w_i - w_other [rad/s]
+  Real effective_radius = {};          // R* = r_i r_j / (r_i + r_j); sphere-wall: r_i [m]
+  Real effective_mass = {};            // m* [kg]; 0 when both bodies are immovable
+  Real rolling_inverse_inertia = {};   // 1/I_i + 1/I_other [1/(kg m^2)]
   // a_other / I_other - a_i / I_i [1/(kg m)] (branch lengths a, 1/I = 0 for a wall or a fixed
   // particle): this contact's tangential force F_t turns the bodies' relative angular velocity
   // at d(w_i - w_other)/dt = roll_coupling (n x F_t) besides the rolling torque.
-  double roll_coupling = 0.0;
-  double dt = 0.0;  // time step [s]
+  Real roll_coupling = {};
+  Real dt = {};  // time step [s]
 };
+using ContactGeometry = ContactGeometryOf<ScalarNumbers>;
 
 // Number of ContactCoefficients::law slots; a law that needs more raises it.
 inline constexpr int kLawSlots = 4;
@@ -124,11 +131,14 @@ struct ContactState {
   }
 };
 
-struct ContactForces {
-  double normal_force = 0.0;  // along the normal, > 0 repulsive [N]
-  Vec3 tangential_force;      // on particle i [N]
-  Vec3 rolling_torque;        // on particle i [N m]; the other body gets the opposite
+// A law's output for one contact (N = ScalarNumbers: ContactForces) or one per lane.
+template <typename N>
+struct ContactForcesOf {
+  typename N::Real normal_force = {};     // along the normal, > 0 repulsive [N]
+  typename N::Vec tangential_force = {};  // on particle i [N]
+  typename N::Vec rolling_torque = {};    // on particle i [N m]; the other body gets the opposite
 };
+using ContactForces = ContactForcesOf<ScalarNumbers>;
 
 // Touching particle pairs of one force-loop batch, structure of arrays, for laws with a
 // vectorised kernel (`static void EvaluateBatch(ContactBatch&)`): the force loop fills the
@@ -198,65 +208,117 @@ struct ContactBatch {
   }
 };
 
+// ---- Sub-models shared by the laws, written once over the number policy N (numbers.h) ----
+// The scalar laws call the ScalarNumbers instantiations (the overloads after these), the batch
+// kernel its lanes'; branches are selects, so every instantiation gives the same bits.
+namespace law {
+
 // Keeps the tangential spring in the current tangent plane: removes its normal component and
 // restores its length (the contact frame rotates with the bodies; LIGGGHTS/EDEM convention).
-inline void RotateIntoTangentPlane(ContactState& state, const Vec3& normal) {
-  Vec3& s = state.tangential_spring;
-  const double before = Norm2(s);
-  if (before == 0.0) return;
-  s -= Dot(s, normal) * normal;
-  const double after = Norm2(s);
-  if (after > 0.0) s *= std::sqrt(before / after);
+// A zero spring stays as it is; one along the normal becomes its (zero) projection.
+template <typename N>
+inline typename N::Vec RotateIntoTangentPlane(const typename N::Vec& spring,
+                                              const typename N::Vec& normal) {
+  using Real = typename N::Real;
+  const Real zero = N::Splat(0.0), one = N::Splat(1.0);
+  const Real before = Norm2(spring);
+  const typename N::Vec projected = spring - Dot(spring, normal) * normal;
+  const Real after = Norm2(projected);
+  const auto rescale = after > zero;
+  const typename N::Vec kept = N::Sqrt(before / (rescale ? after : one)) * projected;
+  return Select(before != zero, Select(rescale, kept, projected), spring);
 }
 
 // The load that caps friction, |F_t| <= mu_s CoulombLoad: `load` (elastic Hertz force, JKR:
-// the Thornton-Yin load) plus, with the total-force convention (coulomb_damping = 1), the
-// normal damping force -c_n v_n; clamped at 0 (docs/dem.md "Which normal force caps friction").
-inline double CoulombLoad(const ContactCoefficients& c, double load, double cn, double vn) {
-  return std::max(load - c.coulomb_damping * (cn * vn), 0.0);
+// the Thornton-Yin load) minus coulomb_damping times the normal damping force c_n v_n, clamped
+// at 0: coulomb_damping = 1 is the total normal force, 0 the elastic one (docs/dem.md "Which
+// normal force caps friction").
+template <typename N>
+inline typename N::Real CoulombLoad(const typename N::Real& coulomb_damping,
+                                    const typename N::Real& load, const typename N::Real& cn,
+                                    const typename N::Real& vn) {
+  const typename N::Real zero = N::Splat(0.0);
+  const typename N::Real total = load - coulomb_damping * (cn * vn);
+  return total < zero ? zero : total;  // std::max(total, 0)
 }
 
 // Mindlin no-slip tangential force with incremental displacement and a Coulomb cap:
-//   xi += v_t dt;  F_t = -k_t xi - c_t v_t;  |F_t| <= limit, and on sliding xi = -F_t / k_t.
-// k_t = S_t (tangential stiffness), c_t = 2 sqrt(5/6) |beta| sqrt(S_t m*) (viscous).
-inline Vec3 MindlinTangentialForce(const ContactGeometry& g, double stiffness, double ct,
-                                   double limit, ContactState& state) {
-  RotateIntoTangentPlane(state, g.normal);
-  const Vec3 vt = g.relative_velocity - Dot(g.relative_velocity, g.normal) * g.normal;
-  state.tangential_spring += g.dt * vt;
-  Vec3 f = -stiffness * state.tangential_spring - ct * vt;
-  const double f2 = Norm2(f);
-  if (f2 > limit * limit) {
-    f *= limit / std::sqrt(f2);
-    state.tangential_spring = stiffness > 0.0 ? (-1.0 / stiffness) * f : Vec3{};
-  }
-  return f;
+//   xi += v_t dt;  F_t = -k_t xi - c_t v_t;  |F_t| <= limit, and on sliding xi = -F_t / k_t
+// (xi = 0 when k_t = 0). k_t = S_t (tangential stiffness), c_t viscous (Hertz-Mindlin:
+// 2 sqrt(5/6) |beta| sqrt(S_t m*)). `spring` is xi, rotated into the tangent plane first.
+template <typename N>
+inline typename N::Vec MindlinTangentialForce(const ContactGeometryOf<N>& g,
+                                              const typename N::Real& stiffness,
+                                              const typename N::Real& ct,
+                                              const typename N::Real& limit,
+                                              typename N::Vec& spring) {
+  using Real = typename N::Real;
+  using Vec = typename N::Vec;
+  const Real zero = N::Splat(0.0), one = N::Splat(1.0);
+  const Vec rotated = RotateIntoTangentPlane<N>(spring, g.normal);
+  const Vec vt = g.relative_velocity - Dot(g.relative_velocity, g.normal) * g.normal;
+  const Vec stuck_spring = rotated + g.dt * vt;
+  const Vec trial = (-stiffness) * stuck_spring - ct * vt;
+  const Real f2 = Norm2(trial);
+  const auto slide = f2 > limit * limit;
+  const Vec capped = (limit / N::Sqrt(f2 > zero ? f2 : one)) * trial;
+  const auto stiff = stiffness > zero;
+  const Vec slid_spring =
+      Select(stiff, (-1.0 / (stiff ? stiffness : one)) * capped, Vec{zero, zero, zero});
+  spring = Select(slide, slid_spring, stuck_spring);
+  return Select(slide, capped, trial);
 }
 
 // Constant directional rolling torque (EDEM "type A" / LIGGGHTS CDT) with a static branch:
 //   rolling: T = -mu_r F_load R* w_r / |w_r|, w_r = tangential part of w_i - w_other (spin
-//   excluded); 0 while w_r = 0;
+//   excluded); 0 while w_r = 0, and 0 when mu_r = 0 or F_load <= 0;
 //   held: T = the torque that stops w_r within one step against this contact's own tangential
 //   torque, T_hold = -(w_r / dt + roll_coupling (n x F_t)) / (1/I_i + 1/I_other), whenever
 //   |T_hold| <= mu_r F_load R* (rolling resistance holds like static friction).
 // The tangential term is what keeps a resting sphere at rest: with T_hold = -w_r / (dt (1/I_i +
 // 1/I_other)) alone, each step's torque cancels the last step's w_r and the tangential force's
 // torque rebuilds it, a steady roll at w R = 2.5 g sin(theta) dt on an incline.
+template <typename N>
+inline typename N::Vec ConstantDirectionalRollingTorque(const ContactGeometryOf<N>& g,
+                                                        const typename N::Real& mu_r,
+                                                        const typename N::Real& load,
+                                                        const typename N::Vec& tangential_force) {
+  using Real = typename N::Real;
+  using Vec = typename N::Vec;
+  const Real zero = N::Splat(0.0), one = N::Splat(1.0);
+  const Vec& w = g.relative_angular_velocity;
+  const Vec wr = w - Dot(w, g.normal) * g.normal;
+  const Real wr2 = Norm2(wr);
+  const Real magnitude = mu_r * load * g.effective_radius;
+  const Real rii = g.rolling_inverse_inertia;
+  const Vec drive = wr + (g.dt * g.roll_coupling) * Cross(g.normal, tangential_force);
+  const Real reverse = magnitude * g.dt * rii;  // the |drive| that the cap stops in a step
+  const auto no_roll = (mu_r == zero) || (load <= zero);
+  const auto hold = (rii > zero) && (Norm2(drive) <= reverse * reverse);
+  const Real k_hold = -1.0 / (g.dt * (rii > zero ? rii : one));
+  const Real k_roll = -magnitude / N::Sqrt(wr2 > zero ? wr2 : one);
+  const Vec torque = (hold ? k_hold : k_roll) * Select(hold, drive, wr);
+  return Select(no_roll || (!hold && wr2 == zero), Vec{zero, zero, zero}, torque);
+}
+
+}  // namespace law
+
+// The scalar laws' forms of the sub-models.
+inline void RotateIntoTangentPlane(ContactState& state, const Vec3& normal) {
+  state.tangential_spring =
+      law::RotateIntoTangentPlane<ScalarNumbers>(state.tangential_spring, normal);
+}
+inline double CoulombLoad(const ContactCoefficients& c, double load, double cn, double vn) {
+  return law::CoulombLoad<ScalarNumbers>(c.coulomb_damping, load, cn, vn);
+}
+inline Vec3 MindlinTangentialForce(const ContactGeometry& g, double stiffness, double ct,
+                                   double limit, ContactState& state) {
+  return law::MindlinTangentialForce<ScalarNumbers>(g, stiffness, ct, limit,
+                                                    state.tangential_spring);
+}
 inline Vec3 ConstantDirectionalRollingTorque(const ContactGeometry& g, double mu_r, double load,
                                              const Vec3& tangential_force) {
-  if (mu_r == 0.0 || load <= 0.0) return {};
-  const Vec3& w = g.relative_angular_velocity;
-  const Vec3 wr = w - Dot(w, g.normal) * g.normal;
-  const double magnitude = mu_r * load * g.effective_radius;
-  const double rii = g.rolling_inverse_inertia;
-  if (rii > 0.0) {
-    const Vec3 drive = wr + (g.dt * g.roll_coupling) * Cross(g.normal, tangential_force);
-    const double reverse = magnitude * g.dt * rii;  // the |drive| that the cap stops in a step
-    if (Norm2(drive) <= reverse * reverse) return (-1.0 / (g.dt * rii)) * drive;
-  }
-  const double wr2 = Norm2(wr);
-  if (wr2 == 0.0) return {};
-  return (-magnitude / std::sqrt(wr2)) * wr;
+  return law::ConstantDirectionalRollingTorque<ScalarNumbers>(g, mu_r, load, tangential_force);
 }
 
 }  // namespace blendsim::dem::internal

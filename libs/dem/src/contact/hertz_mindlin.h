@@ -18,6 +18,8 @@
 
 #include "blendsim/dem/simulation.h"
 #include "contact/contact.h"
+#include "contact/hertz_mindlin_law.h"
+#include "contact/numbers.h"
 
 namespace blendsim::dem::internal {
 
@@ -50,30 +52,29 @@ struct HertzMindlin {
     return HertzContactDuration(effective_radius, effective_mass, c.youngs, impact_speed);
   }
 
-  // The force loop's vectorised path: the same arithmetic as Evaluate (with the force loop's
-  // geometry) for a batch of particle pairs, branch-free, in the variant for this CPU
-  // (hertz_mindlin_batch.h).
+  // The force loop's vectorised path for a batch of particle pairs: law::HertzMindlinPair
+  // (hertz_mindlin_law.h, the same template as Evaluate) on vector lanes, in the variant for
+  // this CPU (hertz_mindlin_batch.h).
   static void EvaluateBatch(ContactBatch& batch);
 
-  // Returns false when the bodies do not touch (the caller clears the state).
+  // law::HertzMindlinForces for doubles. Returns false when the bodies do not touch (the
+  // caller clears the state).
   static bool Evaluate(const ContactGeometry& g, const ContactCoefficients& c, ContactState& state,
                        ContactForces& out) {
-    const double overlap = g.overlap;
-    if (overlap <= 0.0) return false;
-    const double sqrt_rd = std::sqrt(g.effective_radius * overlap);
-    const double elastic = (4.0 / 3.0) * c.youngs * sqrt_rd * overlap;
-    const double sn = 2.0 * c.youngs * sqrt_rd;
-    const double vn = Dot(g.relative_velocity, g.normal);
-    const double cn = c.damping * std::sqrt(sn * g.effective_mass);
-    out.normal_force = elastic - cn * vn;
-    const double st = 8.0 * c.shear * sqrt_rd;
-    const double limit = c.friction * CoulombLoad(c, elastic, cn, vn);
-    out.tangential_force =
-        MindlinTangentialForce(g, st, cn * c.tangential_damping_ratio, limit, state);
-    out.rolling_torque =
-        ConstantDirectionalRollingTorque(g, c.rolling, elastic, out.tangential_force);
+    if (g.overlap <= 0.0) return false;
+    out = law::HertzMindlinForces<ScalarNumbers>(g, Coefficients(c), state.tangential_spring);
     state.flags |= ContactState::kInContact;
     return true;
+  }
+
+  static law::HertzMindlinCoefficients<ScalarNumbers> Coefficients(const ContactCoefficients& c) {
+    return {.youngs = c.youngs,
+            .shear = c.shear,
+            .damping = c.damping,
+            .friction = c.friction,
+            .rolling = c.rolling,
+            .tangential_damping_ratio = c.tangential_damping_ratio,
+            .coulomb_damping = c.coulomb_damping};
   }
 };
 
