@@ -344,6 +344,32 @@ qbd_cli_test(design_too_few_optimal_runs_is_refused_with_exit_3
 qbd_cli_test(design_component_bounds_are_checked
   ARGS qbd design --type simplex-lattice --component a:0.6:1 --component b:0.5:1
   RC 3 EXPECT "--component: the lower bounds of the components sum to 1[.]1")
+# McLean & Anderson's flare (libs/qbd/tests/mixture_design_test.cc derives the 8 vertices and
+# 12 edges by hand): the vertices' mean is the published centroid (0.5, 0.2225, 0.2225, 0.055).
+set(QBD_FLARE --component mg:0.4:0.6 --component nano3:0.1:0.5 --component srno3:0.1:0.5)
+qbd_cli_test(design_extreme_vertices_flare_with_edge_and_overall_centroids
+  ARGS qbd design --type extreme-vertices ${QBD_FLARE} --component binder:0.03:0.08
+       --edge-centroids --centroid
+  EXPECT "extreme-vertices design: 21 runs, 4 components [(]8 vertices, 12 edge centroids, overall centroid[)]"
+         "
+1 +vertex +1 +0[.]4 +0[.]47 +0[.]1 +0[.]03 " "
+10 +edge +10 +0[.]5 +0[.]37 +0[.]1 +0[.]03 "
+         "
+21 +centroid +21 +0[.]5 +0[.]2225 +0[.]2225 +0[.]055 ")
+qbd_cli_test(design_extreme_vertices_lower_above_upper_names_the_bound
+  ARGS qbd design --type extreme-vertices --component mg:0.4:0.6 --component nano3:0.1:0.05
+       --component binder:0.03:0.08
+  RC 3 EXPECT "--component: components\\[1\\] [(]nano3[)][.]upper must be in [(]0[.]1, 1[]], got 0[.]05")
+# tests/flare_extreme_vertices.csv is the --csv output of the first test; the D-optimal exchange
+# chooses 14 of its 21 blends for the quadratic in the three independent fractions (the binder is
+# 1 minus their sum; the same space as the Scheffé quadratic).
+qbd_cli_test(design_d_optimal_from_extreme_vertices
+  ARGS qbd design --type d-optimal --factor mg:0.4:0.6 --factor nano3:0.1:0.5
+       --factor srno3:0.1:0.5
+       --candidates ${CMAKE_CURRENT_SOURCE_DIR}/tests/flare_extreme_vertices.csv
+       --model quadratic --runs 14
+  EXPECT "d-optimal design: 14 runs, 3 factors, model quadratic [(]10 terms[)]"
+         "candidates: 21 from [^\n]*flare_extreme_vertices[.]csv")
 
 # Mixture and blocked fits from a study file (label integration). Reference values: the
 # published ones (Cornell 2002 sec. 2.7; Montgomery, Design and Analysis of Experiments,

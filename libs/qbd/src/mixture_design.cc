@@ -1,7 +1,9 @@
 #include "blendsim/qbd/mixture_design.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -160,8 +162,7 @@ double SimplexMoment(const std::vector<int>& a, int q) {
 
 }  // namespace
 
-absl::StatusOr<PseudoComponents> LPseudoComponents(
-    const std::vector<MixtureComponent>& components) {
+absl::StatusOr<PseudoComponents> ImpliedBounds(const std::vector<MixtureComponent>& components) {
   const size_t q = components.size();
   if (q < 2 || q > 12) {
     return absl::InvalidArgumentError(absl::StrCat("a mixture needs 2..12 components, got ", q));
@@ -200,6 +201,14 @@ absl::StatusOr<PseudoComponents> LPseudoComponents(
   }
   for (size_t i = 0; i < q; ++i) {
     pc.upper.push_back(std::min(components[i].upper, pc.lower[i] + pc.range));
+  }
+  return pc;
+}
+
+absl::StatusOr<PseudoComponents> LPseudoComponents(
+    const std::vector<MixtureComponent>& components) {
+  BLENDSIM_ASSIGN_OR_RETURN(PseudoComponents pc, ImpliedBounds(components));
+  for (size_t i = 0; i < components.size(); ++i) {
     if (components[i].upper < pc.lower[i] + pc.range - 1e-12) {
       return absl::InvalidArgumentError(absl::StrCat(
           ComponentLabel(components, i), ".upper = ", components[i].upper,
@@ -236,6 +245,8 @@ const char* MixturePointTypeName(MixturePointType type) {
       return "interior";
     case MixturePointType::kAxialCheck:
       return "check";
+    case MixturePointType::kEdgeCentroid:
+      return "edge";
   }
   return "?";
 }
@@ -290,6 +301,78 @@ absl::StatusOr<MixtureDesign> SimplexCentroid(const MixtureOptions& options) {
     } while (std::prev_permutation(mask.begin(), mask.end()));
   }
   return Build(std::move(blends), options, pc);
+}
+
+absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options, bool edge_centroids) {
+  BLENDSIM_RETURN_IF_ERROR(ValidateMixtureOptions(options));
+  if (options.axial_check_points) {
+    return absl::InvalidArgumentError(
+        "check blends are defined on a simplex; extreme vertices take edge centroids and the "
+        "overall centroid instead");
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(PseudoComponents pc, ImpliedBounds(options.components));
+  const int q = static_cast<int>(options.components.size());
+  constexpr double kTolerance = 1e-9;
+  // McLean & Anderson (1966): component i free, every other one at its lower or upper bound
+  // (the k-th other component at its upper bound when bit k of the mask is set), x_i = 1 - the
+  // rest; kept when L_i <= x_i <= U_i and not found already.
+  std::vector<Eigen::VectorXd> vertices;
+  for (int i = 0; i < q; ++i) {
+    for (int mask = 0; mask < (1 << (q - 1)); ++mask) {
+      Eigen::VectorXd x(q);
+      int k = 0;
+      for (int j = 0; j < q; ++j) {
+        if (j == i) continue;
+        x(j) = (mask >> k++) & 1 ? pc.upper[j] : pc.lower[j];
+      }
+      x(i) = 0;
+      const double free = 1.0 - x.sum();
+      if (free < pc.lower[i] - kTolerance || free > pc.upper[i] + kTolerance) continue;
+      x(i) = std::clamp(free, pc.lower[i], pc.upper[i]);
+      const bool known = std::any_of(vertices.begin(), vertices.end(), [&](const auto& v) {
+        return (v - x).cwiseAbs().maxCoeff() < kTolerance;
+      });
+      if (!known) vertices.push_back(x);
+    }
+  }
+  Blends blends;
+  auto add = [&](const Eigen::VectorXd& actual, MixturePointType type) {
+    Eigen::VectorXd x = (actual - Eigen::Map<const Eigen::VectorXd>(pc.lower.data(), q)) / pc.range;
+    if (Contains(blends, x)) return;
+    blends.points.push_back(x);
+    blends.types.push_back(type);
+  };
+  for (const Eigen::VectorXd& v : vertices) add(v, MixturePointType::kVertex);
+  if (edge_centroids) {
+    // Bit 2j: x_j at its lower bound, bit 2j + 1: at its upper bound. The bounds of different
+    // components are independent of each other and of sum x = 1, so the points meeting q - 2
+    // of them form a face of dimension <= 1: two vertices sharing q - 2 active bounds are the
+    // two ends of an edge, whatever the degeneracy.
+    std::vector<uint32_t> active;
+    for (const Eigen::VectorXd& v : vertices) {
+      uint32_t bits = 0;
+      for (int j = 0; j < q; ++j) {
+        if (std::abs(v(j) - pc.lower[j]) < kTolerance) bits |= 1u << (2 * j);
+        if (std::abs(v(j) - pc.upper[j]) < kTolerance) bits |= 1u << (2 * j + 1);
+      }
+      active.push_back(bits);
+    }
+    for (size_t a = 0; a < vertices.size(); ++a) {
+      for (size_t b = a + 1; b < vertices.size(); ++b) {
+        if (std::popcount(active[a] & active[b]) >= q - 2) {
+          add((vertices[a] + vertices[b]) / 2, MixturePointType::kEdgeCentroid);
+        }
+      }
+    }
+  }
+  if (options.add_centroid) {
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(q);
+    for (const Eigen::VectorXd& v : vertices) mean += v;
+    add(mean / static_cast<double>(vertices.size()), MixturePointType::kCentroid);
+  }
+  MixtureOptions build = options;
+  build.add_centroid = false;
+  return Build(std::move(blends), build, pc);
 }
 
 absl::StatusOr<ScheffeOrder> ParseScheffeOrder(absl::string_view name) {

@@ -1,11 +1,14 @@
 // Mixture designs and Scheffé fits: lattice and centroid point counts, L-pseudocomponents
 // with implied bounds, process-factor crossing, Cornell's yarn elongation example (published
 // coefficients and standard errors; R^2 and sums of squares from base R's lm(),
-// reference/optimal_designs.R), and the simplex moments against their closed form.
+// reference/optimal_designs.R), the simplex moments against their closed form, and extreme
+// vertices (McLean & Anderson's flare, the unconstrained simplex) as D-optimal candidates.
 #include "blendsim/qbd/mixture_design.h"
 
 #include <cmath>
+#include <vector>
 
+#include "blendsim/qbd/optimal_design.h"
 #include "gtest/gtest.h"
 
 namespace blendsim::qbd {
@@ -192,6 +195,143 @@ TEST(QbdMixtureDesign, SimplexMomentsMatchTheDirichletClosedForm) {
   const Eigen::MatrixXd mean =
       region->quadrature.transpose() * region->quadrature / region->quadrature.rows();
   EXPECT_NEAR(mean(0, 1), 1.0 / 12, 2e-3);
+}
+
+// McLean & Anderson (1966)'s flare: magnesium 0.40-0.60, sodium nitrate 0.10-0.50, strontium
+// nitrate 0.10-0.50, binder 0.03-0.08. By the rule, by hand: with Mg free the others sum to
+// 0.23..1.08 at their bounds, never within [0.40, 0.60]; with the binder free, Mg + Na + Sr is
+// one of 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, never within [0.92, 0.97]; with Na free, Mg + Sr + B
+// must be in [0.50, 0.90], which Sr = 0.1 gives for each Mg and B: Na = 1 - Mg - 0.1 - B, and
+// Sr free by symmetry. Eight vertices, the published count and values; their mean, the
+// published overall centroid, is (0.5, 0.2225, 0.2225, 0.055).
+MixtureOptions Flare() {
+  MixtureOptions o;
+  o.components = {{"magnesium", 0.40, 0.60},
+                  {"sodium_nitrate", 0.10, 0.50},
+                  {"strontium_nitrate", 0.10, 0.50},
+                  {"binder", 0.03, 0.08}};
+  return o;
+}
+
+bool HasRow(const Eigen::MatrixXd& m, const std::vector<double>& row) {
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    if ((m.row(i).transpose() - Eigen::Map<const Eigen::VectorXd>(row.data(), row.size()))
+            .cwiseAbs()
+            .maxCoeff() < 1e-12) {
+      return true;
+    }
+  }
+  return false;
+}
+
+TEST(QbdExtremeVertices, FlareHasMcLeanAndAndersonsEightVertices) {
+  auto d = ExtremeVertices(Flare());
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->num_runs(), 8);
+  const std::vector<std::vector<double>> vertices = {
+      {0.40, 0.47, 0.10, 0.03}, {0.40, 0.42, 0.10, 0.08}, {0.60, 0.27, 0.10, 0.03},
+      {0.60, 0.22, 0.10, 0.08}, {0.40, 0.10, 0.47, 0.03}, {0.40, 0.10, 0.42, 0.08},
+      {0.60, 0.10, 0.27, 0.03}, {0.60, 0.10, 0.22, 0.08}};
+  for (const auto& v : vertices) EXPECT_TRUE(HasRow(d->actual, v)) << v[0] << " " << v[1];
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(d->point_type[i], MixturePointType::kVertex);
+    EXPECT_NEAR(d->pseudo.row(i).sum(), 1, 1e-12);  // L-pseudocomponents, range 1 - 0.63
+  }
+}
+
+// The region is a combinatorial cube (faces Mg = 0.4, Mg = 0.6, B = 0.03, B = 0.08, Na = 0.1,
+// Sr = 0.1): each vertex has three neighbours sharing two active bounds, 12 edges.
+TEST(QbdExtremeVertices, FlareEdgeCentroidsAndOverallCentroid) {
+  MixtureOptions o = Flare();
+  o.add_centroid = true;
+  auto d = ExtremeVertices(o, /*edge_centroids=*/true);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->num_runs(), 8 + 12 + 1);
+  for (int i = 8; i < 20; ++i) EXPECT_EQ(d->point_type[i], MixturePointType::kEdgeCentroid);
+  EXPECT_TRUE(HasRow(d->actual, {0.40, 0.445, 0.10, 0.055}));   // Mg and Sr low
+  EXPECT_TRUE(HasRow(d->actual, {0.50, 0.37, 0.10, 0.03}));     // Sr and binder low
+  EXPECT_TRUE(HasRow(d->actual, {0.40, 0.285, 0.285, 0.03}));   // Mg and binder low
+  EXPECT_FALSE(HasRow(d->actual, {0.50, 0.345, 0.10, 0.055}));  // a face diagonal
+  EXPECT_EQ(d->point_type[20], MixturePointType::kCentroid);
+  EXPECT_TRUE(HasRow(d->actual, {0.5, 0.2225, 0.2225, 0.055}));
+}
+
+// Bounds 0..1 leave the whole simplex: the vertices are the q pure blends, and with the edge
+// centroids and the centroid, q = 3 gives the simplex-centroid design.
+TEST(QbdExtremeVertices, UnconstrainedBoundsGiveThePureBlends) {
+  for (int q : {2, 3, 4, 6}) {
+    auto d = ExtremeVertices(Components(q));
+    ASSERT_TRUE(d.ok()) << d.status();
+    ASSERT_EQ(d->num_runs(), q);
+    for (int i = 0; i < q; ++i) {
+      std::vector<double> pure(q, 0.0);
+      pure[i] = 1;
+      EXPECT_TRUE(HasRow(d->actual, pure)) << "q = " << q << ", component " << i;
+    }
+  }
+  MixtureOptions o = Components(3);
+  o.add_centroid = true;
+  auto d = ExtremeVertices(o, true);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->num_runs(), 7);
+  auto centroid = SimplexCentroid(Components(3));
+  for (int i = 0; i < 7; ++i) {
+    const Eigen::VectorXd row = centroid->actual.row(i).transpose();
+    EXPECT_TRUE(HasRow(d->actual, std::vector<double>(row.data(), row.data() + 3)));
+  }
+}
+
+TEST(QbdExtremeVertices, InconsistentBoundsNameTheComponentAndBound) {
+  MixtureOptions o = Flare();
+  o.components[1].upper = 0.05;  // below its lower bound 0.10
+  EXPECT_EQ(ExtremeVertices(o).status().message(),
+            "components[1] (sodium_nitrate).upper must be in (0.1, 1], got 0.05");
+  o = Flare();
+  o.components[0].lower = 0.9;
+  o.components[0].upper = 0.95;
+  EXPECT_EQ(ExtremeVertices(o).status().message(),
+            "the lower bounds of the components sum to 1.13; they must sum to < 1");
+  o = Flare();
+  o.components[1].upper = 0.15;  // 0.6 + 0.15 + 0.15 + 0.08 = 0.98 < 1
+  o.components[2].upper = 0.15;
+  EXPECT_EQ(ExtremeVertices(o).status().message(),
+            "the upper bounds of the components sum to 0.98 < 1: no mixture meets them");
+  // The flare's upper bounds cut the L-simplex: simplex designs refuse it, extreme vertices not.
+  EXPECT_FALSE(SimplexCentroid(Flare()).ok());
+}
+
+// Extreme vertices as candidates of the D-optimal exchange, in L-pseudocomponents. Closed
+// form: for the linear Scheffé model the D-optimal q runs on the simplex are the q vertices
+// (|X'X| = |X|^2 and |X| <= 1 for rows in the simplex, = 1 only for the vertices).
+TEST(QbdExtremeVertices, AreCandidatesForTheDOptimalExchange) {
+  MixtureOptions o = Components(4);
+  o.add_centroid = true;
+  auto candidates = ExtremeVertices(o, true);
+  ASSERT_TRUE(candidates.ok()) << candidates.status();
+  ASSERT_EQ(candidates->num_runs(), 4 + 6 + 1);
+  OptimalDesignOptions opt;
+  opt.runs = 4;
+  opt.allow_repeats = false;
+  const auto linear = ScheffeModel(4, ScheffeOrder::kLinear);
+  auto d = SelectOptimalDesign(ModelMatrix(linear, candidates->pseudo), opt);
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->candidate, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_NEAR(d->log_det, 0, 1e-12);
+
+  // The flare's 21 points for the quadratic Scheffé model (10 terms), 14 runs: nonsingular
+  // and at least as good as the 8 vertices with the 6 first edge centroids.
+  MixtureOptions flare = Flare();
+  flare.add_centroid = true;
+  auto points = ExtremeVertices(flare, true);
+  ASSERT_TRUE(points.ok()) << points.status();
+  const Eigen::MatrixXd f = ModelMatrix(ScheffeModel(4, ScheffeOrder::kQuadratic), points->pseudo);
+  opt.runs = 14;
+  auto q = SelectOptimalDesign(f, opt);
+  ASSERT_TRUE(q.ok()) << q.status();
+  const Eigen::MatrixXd first = f.topRows(14);
+  const double first_log_det = std::log((first.transpose() * first).determinant());
+  EXPECT_GE(q->log_det, first_log_det - 1e-9);
+  EXPECT_TRUE(std::isfinite(q->log_det));
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // `qbd design`: design generation (Box-Behnken, CCD, factorials, Latin hypercube, D- and
-// I-optimal designs from a candidate set, simplex-lattice and simplex-centroid mixture
-// designs), blocks and the evaluation of the design for a model. The computation builds a
-// DesignOutput; text, CSV and JSON are written from it.
+// I-optimal designs from a candidate set, simplex-lattice, simplex-centroid and
+// extreme-vertices mixture designs), blocks and the evaluation of the design for a model. The
+// computation builds a DesignOutput; text, CSV and JSON are written from it.
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -39,8 +39,8 @@ namespace blendsim::qbd::cli {
 namespace {
 
 const char* const kTypes =
-    "bbd, ccd, full, fractional, lhs, d-optimal, i-optimal, simplex-lattice or "
-    "simplex-centroid";
+    "bbd, ccd, full, fractional, lhs, d-optimal, i-optimal, simplex-lattice, "
+    "simplex-centroid or extreme-vertices";
 
 struct DesignFlags {
   std::string type = "bbd";
@@ -67,6 +67,7 @@ struct DesignFlags {
   int degree = 2;
   bool centroid = false;
   bool check_blends = false;
+  bool edge_centroids = false;
   // Blocks and evaluation.
   int blocks = 1;
   bool evaluate = false;
@@ -77,7 +78,7 @@ struct DesignFlags {
 
 bool IsOptimal(const std::string& type) { return type == "d-optimal" || type == "i-optimal"; }
 bool IsMixture(const std::string& type) {
-  return type == "simplex-lattice" || type == "simplex-centroid";
+  return type == "simplex-lattice" || type == "simplex-centroid" || type == "extreme-vertices";
 }
 
 struct RunRow {
@@ -405,6 +406,22 @@ absl::StatusOr<DesignOutput> OptimalDesignCommand(const DesignFlags& f) {
   return out;
 }
 
+// " (8 vertices, 12 edge centroids, overall centroid)" for an extreme-vertices design, counting
+// blends (each blend's runs are consecutive).
+std::string PointCounts(const MixtureDesign& d) {
+  std::vector<MixturePointType> types;
+  for (int i = 0; i < d.num_runs(); ++i) {
+    if (i == 0 || d.mixture_point[i] != d.mixture_point[i - 1]) types.push_back(d.point_type[i]);
+  }
+  const auto count = [&](MixturePointType t) { return std::count(types.begin(), types.end(), t); };
+  std::string s = absl::StrCat(" (", count(MixturePointType::kVertex), " vertices");
+  if (const auto edges = count(MixturePointType::kEdgeCentroid); edges > 0) {
+    absl::StrAppend(&s, ", ", edges, " edge centroids");
+  }
+  if (count(MixturePointType::kCentroid) > 0) absl::StrAppend(&s, ", overall centroid");
+  return s + ")";
+}
+
 absl::StatusOr<DesignOutput> MixtureDesignCommand(const DesignFlags& f) {
   MixtureOptions o;
   for (const std::string& text : f.components) {
@@ -427,8 +444,16 @@ absl::StatusOr<DesignOutput> MixtureDesignCommand(const DesignFlags& f) {
   o.process_factors = static_cast<int>(process.size());
   o.add_centroid = f.centroid;
   o.axial_check_points = f.check_blends;
-  absl::StatusOr<MixtureDesign> design =
-      f.type == "simplex-lattice" ? SimplexLattice(f.degree, o) : SimplexCentroid(o);
+  const bool extreme = f.type == "extreme-vertices";
+  if (extreme && f.evaluate) {
+    // MixtureEvaluationRegion is the pseudocomponent simplex, which this region is not.
+    return absl::InvalidArgumentError(
+        "--evaluate is not available for extreme-vertices (its region is no simplex); choose "
+        "runs from them with --type d-optimal --candidates (docs/qbd.md)");
+  }
+  absl::StatusOr<MixtureDesign> design = f.type == "simplex-lattice" ? SimplexLattice(f.degree, o)
+                                         : extreme ? ExtremeVertices(o, f.edge_centroids)
+                                                   : SimplexCentroid(o);
   if (!design.ok()) {
     const absl::string_view m = design.status().message();
     const bool about_components =
@@ -437,7 +462,7 @@ absl::StatusOr<DesignOutput> MixtureDesignCommand(const DesignFlags& f) {
     if (about_components) return absl::InvalidArgumentError(absl::StrCat("--component: ", m));
     return design.status();
   }
-  BLENDSIM_ASSIGN_OR_RETURN(PseudoComponents pc, LPseudoComponents(o.components));
+  BLENDSIM_ASSIGN_OR_RETURN(PseudoComponents pc, ImpliedBounds(o.components));
   const int q = design->num_components();
   const int r = design->num_process_factors();
   const Eigen::MatrixXd process_actual = CodedToActual(design->process, process);
@@ -451,6 +476,7 @@ absl::StatusOr<DesignOutput> MixtureDesignCommand(const DesignFlags& f) {
   out.heading = absl::StrCat(
       f.type, " design: ", design->num_runs(), " runs, ", q, " components",
       f.type == "simplex-lattice" ? absl::StrCat(" {", q, ", ", f.degree, "}") : std::string(),
+      extreme ? PointCounts(*design) : std::string(),
       r > 0 ? absl::StrCat(", ", r, r == 1 ? " process factor" : " process factors", " (2^", r,
                            " settings per blend)")
             : std::string());
@@ -647,7 +673,8 @@ absl::Status RunDesign(const DesignFlags& f) {
                                           "d-optimal",
                                           "i-optimal",
                                           "simplex-lattice",
-                                          "simplex-centroid"};
+                                          "simplex-centroid",
+                                          "extreme-vertices"};
   if (std::find(types.begin(), types.end(), f.type) == types.end()) {
     return absl::InvalidArgumentError(
         absl::StrCat("--type must be ", kTypes, ", got '", f.type, "'"));
@@ -667,7 +694,11 @@ absl::Status RunDesign(const DesignFlags& f) {
   }
   if (!IsMixture(f.type) && (!f.components.empty() || !f.process.empty())) {
     return absl::InvalidArgumentError(
-        "--component and --process apply to --type simplex-lattice and simplex-centroid");
+        "--component and --process apply to --type simplex-lattice, simplex-centroid and "
+        "extreme-vertices");
+  }
+  if (f.edge_centroids && f.type != "extreme-vertices") {
+    return absl::InvalidArgumentError("--edge-centroids applies to --type extreme-vertices");
   }
   absl::StatusOr<DesignOutput> out;
   if (IsOptimal(f.type)) {
@@ -748,7 +779,11 @@ void AddDesignCommand(CLI::App* qbd, int* exit_code) {
   cmd->add_option("--process", f->process,
                   "process factor NAME:LOW:HIGH crossed with the mixture (2-level factorial)");
   cmd->add_option("--degree", f->degree, "simplex-lattice degree m, 1..10 (default 2)");
-  cmd->add_flag("--centroid", f->centroid, "add the overall centroid to a simplex lattice");
+  cmd->add_flag("--centroid", f->centroid,
+                "add the overall centroid to a simplex lattice or extreme vertices (the mean of "
+                "the vertices)");
+  cmd->add_flag("--edge-centroids", f->edge_centroids,
+                "extreme-vertices: add the midpoint of each edge of the region");
   cmd->add_flag("--check-blends", f->check_blends,
                 "add the axial check blends halfway between the centroid and each vertex");
   cmd->add_option("--blocks", f->blocks,

@@ -46,20 +46,24 @@ struct PseudoComponents {
   double range = 1;           // 1 - sum L_i, > 0
 };
 
-// InvalidArgument naming components[i].lower/upper for a bound outside [0, 1], lower >= upper,
-// sum L >= 1 or sum U < 1 (no mixture meets the bounds), or an upper bound that cuts the
-// L-simplex (the region is then no simplex).
+// The bounds checked and tightened to the implied ones (the region need not be a simplex):
+// InvalidArgument naming components[i].lower/upper for a bound outside [0, 1] or lower >= upper,
+// and for sum L >= 1 or sum U < 1.
+absl::StatusOr<PseudoComponents> ImpliedBounds(const std::vector<MixtureComponent>& components);
+// ImpliedBounds, and InvalidArgument naming components[i].upper for an upper bound that cuts
+// the L-simplex (the region is then no simplex).
 absl::StatusOr<PseudoComponents> LPseudoComponents(const std::vector<MixtureComponent>& components);
 // x = L + range x' row by row, and back.
 Eigen::MatrixXd PseudoToActual(const Eigen::MatrixXd& pseudo, const PseudoComponents& pc);
 Eigen::MatrixXd ActualToPseudo(const Eigen::MatrixXd& actual, const PseudoComponents& pc);
 
 enum class MixturePointType {
-  kVertex,      // one pseudocomponent
-  kBlend,       // 2 .. q - 1 pseudocomponents (edges, faces)
-  kCentroid,    // every pseudocomponent equal (the overall centroid)
-  kInterior,    // every pseudocomponent present, unequal (lattice points with m > q)
-  kAxialCheck,  // check blend halfway between the centroid and a vertex
+  kVertex,        // one pseudocomponent
+  kBlend,         // 2 .. q - 1 pseudocomponents (edges, faces)
+  kCentroid,      // every pseudocomponent equal (the overall centroid)
+  kInterior,      // every pseudocomponent present, unequal (lattice points with m > q)
+  kAxialCheck,    // check blend halfway between the centroid and a vertex
+  kEdgeCentroid,  // midpoint of an edge of an extreme-vertices region
 };
 const char* MixturePointTypeName(MixturePointType type);
 
@@ -88,6 +92,19 @@ struct MixtureOptions {
 absl::StatusOr<MixtureDesign> SimplexLattice(int degree, const MixtureOptions& options);
 // Simplex centroid: the q vertices, the C(q, 2) binary blends, ..., the overall centroid.
 absl::StatusOr<MixtureDesign> SimplexCentroid(const MixtureOptions& options);
+
+// Extreme vertices (McLean & Anderson, Technometrics 8 (1966) 447) of the region
+// L_i <= x_i <= U_i, sum x = 1, which need not be a simplex. Bounds are checked and tightened as
+// for LPseudoComponents (InvalidArgument naming components[i].lower/upper, or the sum of the
+// lower or upper bounds), but an upper bound may cut the L-simplex. Vertices: for each
+// component i in turn left free and every combination of the others at an implied lower or
+// upper bound (the first other component fastest, lower first), x_i = 1 - the rest, kept when
+// it lies in [L_i, U_i] and is new (1e-9). With `edge_centroids`, the midpoint of each pair of
+// vertices sharing q - 2 active bounds (an edge), pairs in vertex order; options.add_centroid adds
+// the mean of the vertices (McLean & Anderson's overall centroid). pseudo holds L-pseudocomponents
+// (they span only part of the simplex here); check blends are refused.
+absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options,
+                                              bool edge_centroids = false);
 
 enum class ScheffeOrder { kLinear, kQuadratic, kSpecialCubic };
 // "linear", "quadratic" or "special-cubic" (also "specialcubic", "special_cubic"); the full
