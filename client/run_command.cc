@@ -353,8 +353,9 @@ int Run(const RunArgs& args) {
     std::printf("%s: %.4g +- %.2g %s (mean +- sd of %d samples)\n", m.name().c_str(), m.mean(),
                 m.sd(), m.unit().c_str(), m.samples_size());
   }
-  std::printf("results: %s (+ .xdmf for ParaView), series.csv, series.json in %s\n",
-              result->results_file.c_str(), args.out.c_str());
+  const bool series_files = std::filesystem::exists(std::filesystem::path(args.out) / "series.csv");
+  std::printf("results: %s (+ .xdmf for ParaView)%s in %s\n", result->results_file.c_str(),
+              series_files ? ", series.csv, series.json" : "", args.out.c_str());
   return kExitOk;
 }
 

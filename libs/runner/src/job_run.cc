@@ -405,6 +405,7 @@ absl::Status JobRun::Finish() {
     BLENDSIM_RETURN_IF_ERROR(writer_->WriteNamedSeries(series));
   }
   BLENDSIM_RETURN_IF_ERROR(writer_->Close());
+  if (!kind_->HasBlendSeries()) return absl::OkStatus();  // its quantities are in results.h5
 
   std::vector<results::SeriesRow> rows;
   for (const auto& p : state_.series()) rows.push_back(ToSeriesRow(p));

@@ -530,6 +530,8 @@ TEST(DrumTestKind, TheDynamicAngleRisesWithRollingFriction) {
     auto rows = results::ReadSeries(h5);
     ASSERT_TRUE(rows.ok()) << rows.status();
     EXPECT_TRUE(rows->empty());
+    EXPECT_FALSE(fs::exists(result->results_file.parent_path() / "series.csv"));
+    EXPECT_FALSE(fs::exists(result->results_file.parent_path() / "series.json"));
     std::printf("mu_r = %g: dynamic angle %.2f +- %.2f deg, cohesive index %.4f\n", mu_r[i],
                 m->mean(), m->sd(), ci->mean());
     angle[i] = m->mean();
