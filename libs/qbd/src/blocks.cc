@@ -345,18 +345,8 @@ absl::StatusOr<BlockedFit> FitBlockedResponseSurface(const Eigen::MatrixXd& code
   fit.std_dev = ols.residual_sd;
   fit.r_squared = model_ss / block_free_total;
   fit.adj_r_squared = 1.0 - s2 / (block_free_total / static_cast<double>(p - 1 + df_e));
-  double press = 0;
-  for (int i = 0; i < n; ++i) {
-    const double one_minus_h = 1.0 - ols.leverage(i);
-    if (one_minus_h < 1e-12) {
-      press = kNaN;
-      break;
-    }
-    const double e = ols.residuals(i) / one_minus_h;
-    press += e * e;
-  }
-  fit.press = press;
-  fit.pred_r_squared = 1.0 - press / block_free_total;
+  fit.press = PredictedResidualSs(ols);
+  fit.pred_r_squared = 1.0 - fit.press / block_free_total;
   fit.adequate_precision = (ols.fitted.maxCoeff() - ols.fitted.minCoeff()) /
                            std::sqrt(ols.num_parameters * s2 / static_cast<double>(n));
   fit.ols = std::move(ols);

@@ -111,6 +111,17 @@ Eigen::VectorXd VarianceInflation(const Eigen::MatrixXd& x, const OlsFit& fit) {
   return vif;
 }
 
+double PredictedResidualSs(const OlsFit& fit) {
+  double press = 0;
+  for (int i = 0; i < fit.num_observations; ++i) {
+    const double one_minus_h = 1.0 - fit.leverage(i);
+    if (one_minus_h < 1e-12) return kNaN;
+    const double e = fit.residuals(i) / one_minus_h;
+    press += e * e;
+  }
+  return press;
+}
+
 double StudentTQuantile(double probability, double df) {
   if (!(df > 0) || !(probability > 0 && probability < 1)) return kNaN;
   return boost::math::quantile(boost::math::students_t(df), probability);

@@ -266,18 +266,8 @@ absl::StatusOr<ResponseSurfaceFit> FitResponseSurface(const Eigen::MatrixXd& cod
   fit.cv_percent = 100.0 * fit.std_dev / fit.mean;
   fit.r_squared = ols.r_squared;
   fit.adj_r_squared = ols.adj_r_squared;
-  double press = 0;
-  for (int i = 0; i < n; ++i) {
-    const double one_minus_h = 1.0 - ols.leverage(i);
-    if (one_minus_h < 1e-12) {
-      press = kNaN;
-      break;
-    }
-    const double e = ols.residuals(i) / one_minus_h;
-    press += e * e;
-  }
-  fit.press = press;
-  fit.pred_r_squared = 1.0 - press / ols.total_ss;
+  fit.press = PredictedResidualSs(ols);
+  fit.pred_r_squared = 1.0 - fit.press / ols.total_ss;
   const double mean_prediction_variance = ols.num_parameters * s2 / n;
   fit.adequate_precision =
       (ols.fitted.maxCoeff() - ols.fitted.minCoeff()) / std::sqrt(mean_prediction_variance);

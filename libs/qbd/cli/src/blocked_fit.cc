@@ -50,22 +50,7 @@ absl::StatusOr<BlockLabels> ReadBlocks(const Study& study) {
   return b;
 }
 
-struct BlockedResult {
-  BlockedFit fit;
-  std::vector<std::string> warnings;
-  std::vector<Prediction> predictions;
-  std::vector<std::string> prediction_warnings;
-};
-
-FitStatisticsRow StatisticsRow(const BlockedFit& fit) {
-  return FitStatisticsRow{.std_dev = fit.std_dev,
-                          .mean = fit.mean,
-                          .r_squared = fit.r_squared,
-                          .adj_r_squared = fit.adj_r_squared,
-                          .pred_r_squared = fit.pred_r_squared,
-                          .press = fit.press,
-                          .adequate_precision = fit.adequate_precision};
-}
+using BlockedResult = FitResult<BlockedFit>;
 
 FitStatistics WarningStatistics(const BlockedFit& fit) {
   const AnovaRow* model = fit.FindAnova("Model");
@@ -104,12 +89,7 @@ void PrintBlockedFit(const Study& study, const ResponseSpec& response, const Blo
                "partial)\n";
   PrintAnova(std::cout, fit.anova, o.digits);
   std::cout << "\nR-squared and its kin leave the block SS out of the total\n";
-  PrintStatistics(std::cout, StatisticsRow(fit));
-  PrintDiagnostics(std::cout, Diagnose(fit.ols), RunLabels(study.data), o.digits);
-  if (!b.warnings.empty()) std::cout << "\n";
-  PrintWarnings(std::cout, b.warnings);
-  PrintPredictions(std::cout, o.predict, b.predictions, o.confidence, o.digits);
-  PrintWarnings(std::cout, b.prediction_warnings);
+  PrintFitResultTail(std::cout, b, RunLabels(study.data), o.predict, o.confidence, o.digits);
 }
 
 void JsonBlockedFit(Json& j, const Study& study, const ResponseSpec& response,
@@ -125,13 +105,7 @@ void JsonBlockedFit(Json& j, const Study& study, const ResponseSpec& response,
     j.Key("effect").Number(fit.block_effects[g]).EndObject();
   }
   j.EndArray();
-  JsonCoefficients(j, fit.coefficients);
-  JsonAnova(j, fit.anova);
-  JsonStatistics(j, StatisticsRow(fit));
-  JsonDiagnostics(j, Diagnose(fit.ols), RunLabels(study.data));
-  j.Key("warnings").Strings(b.warnings);
-  JsonPredictions(j, o.predict, b.predictions);
-  j.Key("prediction_warnings").Strings(b.prediction_warnings).EndObject();
+  JsonFitResultTail(j, b, RunLabels(study.data), o.predict);
 }
 
 }  // namespace
@@ -161,6 +135,7 @@ absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& 
     }
     BlockedResult b;
     b.fit = std::move(*fit);
+    b.diagnostics = Diagnose(b.fit.ols);
     BLENDSIM_ASSIGN_OR_RETURN(RangeChoice range,
                               ResolvePhysicalRange(o.physical, response.column, y));
     const BlockedFit& bf = b.fit;
@@ -168,33 +143,15 @@ absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& 
         response.column, WarningStatistics(bf),
         [&bf](const Eigen::VectorXd& x) { return PredictBlocked(bf, x).mean; }, study.factors,
         range, ResponseTransform{});
-    for (size_t p = 0; p < points.size(); ++p) {
-      b.predictions.push_back(PredictBlocked(bf, points[p], o.confidence));
-      const std::string v =
-          RangeViolation(response.column, b.predictions.back().mean, range, "at " + o.predict[p]);
-      if (!v.empty()) b.prediction_warnings.push_back(v);
-    }
+    PredictAt(
+        response.column, points, o.predict, range,
+        [&bf, &o](const Eigen::VectorXd& x) { return PredictBlocked(bf, x, o.confidence); }, &b);
     results.push_back(std::move(b));
   }
-  Json j;
-  if (o.json) j.BeginObject().Key("fits").BeginArray();
-  for (size_t i = 0; i < results.size(); ++i) {
-    if (o.json) {
-      JsonBlockedFit(j, study, responses[i], blocks, results[i], o);
-    } else {
-      if (i > 0) std::cout << "\n";
-      PrintBlockedFit(study, responses[i], blocks, results[i], o);
-    }
-  }
-  if (o.json) std::cout << j.EndArray().EndObject().str() << "\n";
-  if (!o.diagnostic_plots.empty()) {
-    for (size_t i = 0; i < results.size(); ++i) {
-      BLENDSIM_RETURN_IF_ERROR(WriteDiagnosticPlots(o.diagnostic_plots, responses[i].column,
-                                                    results.size() > 1,
-                                                    Diagnose(results[i].fit.ols), nullptr, o.json));
-    }
-  }
-  return absl::OkStatus();
+  return EmitFitResults<BlockedFit>(
+      responses, results, o,
+      [&](Json& j, size_t i) { JsonBlockedFit(j, study, responses[i], blocks, results[i], o); },
+      [&](size_t i) { PrintBlockedFit(study, responses[i], blocks, results[i], o); });
 }
 
 }  // namespace blendsim::qbd::cli

@@ -55,16 +55,6 @@ struct FitFlags {
   std::string diagnostic_plots;  // file prefix
 };
 
-FitStatisticsRow StatisticsRow(const ResponseSurfaceFit& fit) {
-  return FitStatisticsRow{.std_dev = fit.std_dev,
-                          .mean = fit.mean,
-                          .r_squared = fit.r_squared,
-                          .adj_r_squared = fit.adj_r_squared,
-                          .pred_r_squared = fit.pred_r_squared,
-                          .press = fit.press,
-                          .adequate_precision = fit.adequate_precision};
-}
-
 void PrintFit(const Study& study, const ResponseSpec& response, const ResponseSurfaceFit& fit,
               int digits, const std::vector<std::string>& warnings) {
   std::cout << "Response " << response.column << ": " << ModelText(fit) << " (coded units), "
@@ -80,7 +70,7 @@ void PrintFit(const Study& study, const ResponseSpec& response, const ResponseSu
   std::cout << "\nANOVA (Type III partial sums of squares)\n";
   cli::PrintAnova(std::cout, fit.anova, digits);
   std::cout << "\n";
-  cli::PrintStatistics(std::cout, StatisticsRow(fit));
+  cli::PrintStatistics(std::cout, cli::StatisticsRow(fit));
   cli::PrintDiagnostics(std::cout, Diagnose(fit.ols), RunLabels(study.data), digits);
   if (!warnings.empty()) std::cout << "\n";
   cli::PrintWarnings(std::cout, warnings);
@@ -95,7 +85,7 @@ void JsonFit(Json& j, const Study& study, const ResponseSpec& response,
   cli::JsonCoefficients(j, fit.coefficients);
   cli::JsonEquations(j, fit, study.factors);
   cli::JsonAnova(j, fit.anova);
-  cli::JsonStatistics(j, StatisticsRow(fit));
+  cli::JsonStatistics(j, cli::StatisticsRow(fit));
   cli::JsonDiagnostics(j, Diagnose(fit.ols), RunLabels(study.data));
   j.Key("warnings").Strings(warnings);
 }

@@ -5,10 +5,15 @@
 #ifndef BLENDSIM_QBD_CLI_FIT_KINDS_H_
 #define BLENDSIM_QBD_CLI_FIT_KINDS_H_
 
+#include <functional>
+#include <iostream>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "blendsim/common/status_macros.h"
+#include "fit_report.h"
+#include "json.h"
 #include "study.h"
 
 namespace blendsim::qbd::cli {
@@ -22,6 +27,34 @@ struct FitOutputOptions {
   std::vector<std::string> physical;  // COLUMN:LOW:HIGH
   std::string diagnostic_plots;       // file prefix; empty = none
 };
+
+// Prints each response's result, in text (a blank line between) or as {"fits": [...]}, then
+// writes its diagnostic plots when asked.
+template <typename Fit>
+absl::Status EmitFitResults(const std::vector<ResponseSpec>& responses,
+                            const std::vector<FitResult<Fit>>& results, const FitOutputOptions& o,
+                            const std::function<void(Json&, size_t)>& json_result,
+                            const std::function<void(size_t)>& print_result) {
+  Json j;
+  if (o.json) j.BeginObject().Key("fits").BeginArray();
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (o.json) {
+      json_result(j, i);
+    } else {
+      if (i > 0) std::cout << "\n";
+      print_result(i);
+    }
+  }
+  if (o.json) std::cout << j.EndArray().EndObject().str() << "\n";
+  if (!o.diagnostic_plots.empty()) {
+    for (size_t i = 0; i < results.size(); ++i) {
+      BLENDSIM_RETURN_IF_ERROR(WriteDiagnosticPlots(o.diagnostic_plots, responses[i].column,
+                                                    results.size() > 1, results[i].diagnostics,
+                                                    nullptr, o.json));
+    }
+  }
+  return absl::OkStatus();
+}
 
 // Scheffé model per response: `model` is linear, quadratic (default) or special-cubic, or a
 // term list over components x1..xq and process factors z1..zr (x1,x2,x3,x1x2,x1z1). The

@@ -36,6 +36,17 @@ struct FitStatisticsRow {
 };
 void PrintStatistics(std::ostream& out, const FitStatisticsRow& s);
 void JsonStatistics(Json& j, const FitStatisticsRow& s);
+// The row of any fit that has these fields (ResponseSurfaceFit, BlockedFit, MixtureFit).
+template <typename Fit>
+FitStatisticsRow StatisticsRow(const Fit& fit) {
+  return FitStatisticsRow{.std_dev = fit.std_dev,
+                          .mean = fit.mean,
+                          .r_squared = fit.r_squared,
+                          .adj_r_squared = fit.adj_r_squared,
+                          .pred_r_squared = fit.pred_r_squared,
+                          .press = fit.press,
+                          .adequate_precision = fit.adequate_precision};
+}
 
 // Predictions with their intervals, one row per point (`at` as the user wrote it); JSON adds
 // the key "predictions".
@@ -87,6 +98,58 @@ std::vector<std::string> CollectFitWarnings(
     const std::vector<Factor>& factors, const RangeChoice& range,
     const ResponseTransform& transform);
 void PrintWarnings(std::ostream& out, const std::vector<std::string>& warnings);
+
+// One response's fit of a kind beside the response surface (blocked, mixture) with what is
+// reported with it.
+template <typename Fit>
+struct FitResult {
+  Fit fit = {};
+  FitDiagnostics diagnostics = {};  // Diagnose of the fit's OLS
+  std::vector<std::string> warnings = {};
+  std::vector<Prediction> predictions = {};  // at the --predict points
+  std::vector<std::string> prediction_warnings = {};
+};
+
+// Predicts at each coded point (`at[p]` as the user wrote it) into r->predictions and adds a
+// RangeViolation to r->prediction_warnings for each mean outside the physical range.
+template <typename Fit>
+void PredictAt(const std::string& response, const std::vector<Eigen::VectorXd>& points,
+               const std::vector<std::string>& at, const RangeChoice& range,
+               const std::function<Prediction(const Eigen::VectorXd&)>& predict,
+               FitResult<Fit>* r) {
+  for (size_t p = 0; p < points.size(); ++p) {
+    r->predictions.push_back(predict(points[p]));
+    const std::string v =
+        RangeViolation(response, r->predictions.back().mean, range, "at " + at[p]);
+    if (!v.empty()) r->prediction_warnings.push_back(v);
+  }
+}
+
+// What every FitResult reports after its ANOVA: statistics, per-run diagnostics, warnings,
+// predictions and their warnings. The JSON form begins with coefficients and ANOVA and closes
+// the response's object.
+template <typename Fit>
+void PrintFitResultTail(std::ostream& out, const FitResult<Fit>& r,
+                        const std::vector<std::string>& run_labels,
+                        const std::vector<std::string>& at, double confidence, int digits) {
+  PrintStatistics(out, StatisticsRow(r.fit));
+  PrintDiagnostics(out, r.diagnostics, run_labels, digits);
+  if (!r.warnings.empty()) out << "\n";
+  PrintWarnings(out, r.warnings);
+  PrintPredictions(out, at, r.predictions, confidence, digits);
+  PrintWarnings(out, r.prediction_warnings);
+}
+template <typename Fit>
+void JsonFitResultTail(Json& j, const FitResult<Fit>& r, const std::vector<std::string>& run_labels,
+                       const std::vector<std::string>& at) {
+  JsonCoefficients(j, r.fit.coefficients);
+  JsonAnova(j, r.fit.anova);
+  JsonStatistics(j, StatisticsRow(r.fit));
+  JsonDiagnostics(j, r.diagnostics, run_labels);
+  j.Key("warnings").Strings(r.warnings);
+  JsonPredictions(j, at, r.predictions);
+  j.Key("prediction_warnings").Strings(r.prediction_warnings).EndObject();
+}
 
 void PrintBoxCox(std::ostream& out, const std::string& response, const BoxCoxResult& r);
 void JsonBoxCox(Json& j, const BoxCoxResult& r);

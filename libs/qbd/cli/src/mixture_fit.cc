@@ -114,12 +114,7 @@ absl::StatusOr<std::vector<Term>> ParseMixtureModel(const std::string& spec, int
   return *terms;
 }
 
-struct MixtureResult {
-  MixtureFit fit;
-  std::vector<std::string> warnings;
-  std::vector<Prediction> predictions;
-  std::vector<std::string> prediction_warnings;
-};
+using MixtureResult = FitResult<MixtureFit>;
 
 // "polyethylene = 0.5, polystyrene = 0, ..., speed_rpm = 25" at pseudocomponent coordinates.
 std::string PointText(const Study& study, const PseudoComponents& pc, const Eigen::VectorXd& x) {
@@ -218,16 +213,6 @@ absl::StatusOr<Eigen::VectorXd> PredictionPoint(const Study& study, const Mixtur
   return x;
 }
 
-FitStatisticsRow StatisticsRow(const MixtureFit& fit) {
-  return FitStatisticsRow{.std_dev = fit.std_dev,
-                          .mean = fit.mean,
-                          .r_squared = fit.r_squared,
-                          .adj_r_squared = fit.adj_r_squared,
-                          .pred_r_squared = fit.pred_r_squared,
-                          .press = fit.press,
-                          .adequate_precision = fit.adequate_precision};
-}
-
 void PrintMixtureFit(const Study& study, const ResponseSpec& response, const MixtureData& d,
                      const MixtureResult& m, const FitOutputOptions& o) {
   const MixtureFit& fit = m.fit;
@@ -264,12 +249,8 @@ void PrintMixtureFit(const Study& study, const ResponseSpec& response, const Mix
                "Type III)\n";
   PrintAnova(std::cout, fit.anova, o.digits);
   std::cout << "\n";
-  PrintStatistics(std::cout, StatisticsRow(fit));
-  PrintDiagnostics(std::cout, Diagnose(fit.intercept_form.ols), RunLabels(study.data), o.digits);
-  if (!m.warnings.empty()) std::cout << "\n";
-  PrintWarnings(std::cout, m.warnings);
-  PrintPredictions(std::cout, o.predict, m.predictions, fit.intercept_form.confidence, o.digits);
-  PrintWarnings(std::cout, m.prediction_warnings);
+  PrintFitResultTail(std::cout, m, RunLabels(study.data), o.predict, fit.intercept_form.confidence,
+                     o.digits);
 }
 
 void JsonMixtureFit(Json& j, const Study& study, const ResponseSpec& response, const MixtureData& d,
@@ -285,13 +266,7 @@ void JsonMixtureFit(Json& j, const Study& study, const ResponseSpec& response, c
     j.Key("lower").Number(d.pc.lower[i]).Key("upper").Number(d.pc.upper[i]).EndObject();
   }
   j.EndArray().Key("pseudocomponent_range").Number(d.pc.range);
-  JsonCoefficients(j, fit.coefficients);
-  JsonAnova(j, fit.anova);
-  JsonStatistics(j, StatisticsRow(fit));
-  JsonDiagnostics(j, Diagnose(fit.intercept_form.ols), RunLabels(study.data));
-  j.Key("warnings").Strings(m.warnings);
-  JsonPredictions(j, o.predict, m.predictions);
-  j.Key("prediction_warnings").Strings(m.prediction_warnings).EndObject();
+  JsonFitResultTail(j, m, RunLabels(study.data), o.predict);
 }
 
 }  // namespace
@@ -319,36 +294,20 @@ absl::Status RunMixtureFit(const Study& study, const std::vector<ResponseSpec>& 
     }
     MixtureResult m;
     m.fit = std::move(*fit);
+    m.diagnostics = Diagnose(m.fit.intercept_form.ols);
     BLENDSIM_ASSIGN_OR_RETURN(RangeChoice range,
                               ResolvePhysicalRange(o.physical, response.column, y));
     BLENDSIM_ASSIGN_OR_RETURN(m.warnings, MixtureWarnings(study, response, m.fit, d.pc, range));
-    for (size_t p = 0; p < points.size(); ++p) {
-      m.predictions.push_back(Predict(m.fit.intercept_form, points[p], o.confidence));
-      const std::string v =
-          RangeViolation(response.column, m.predictions.back().mean, range, "at " + o.predict[p]);
-      if (!v.empty()) m.prediction_warnings.push_back(v);
-    }
+    const ResponseSurfaceFit& rs = m.fit.intercept_form;
+    PredictAt(
+        response.column, points, o.predict, range,
+        [&rs, &o](const Eigen::VectorXd& x) { return Predict(rs, x, o.confidence); }, &m);
     results.push_back(std::move(m));
   }
-  Json j;
-  if (o.json) j.BeginObject().Key("fits").BeginArray();
-  for (size_t i = 0; i < results.size(); ++i) {
-    if (o.json) {
-      JsonMixtureFit(j, study, responses[i], d, results[i], o);
-    } else {
-      if (i > 0) std::cout << "\n";
-      PrintMixtureFit(study, responses[i], d, results[i], o);
-    }
-  }
-  if (o.json) std::cout << j.EndArray().EndObject().str() << "\n";
-  if (!o.diagnostic_plots.empty()) {
-    for (size_t i = 0; i < results.size(); ++i) {
-      BLENDSIM_RETURN_IF_ERROR(
-          WriteDiagnosticPlots(o.diagnostic_plots, responses[i].column, results.size() > 1,
-                               Diagnose(results[i].fit.intercept_form.ols), nullptr, o.json));
-    }
-  }
-  return absl::OkStatus();
+  return EmitFitResults<MixtureFit>(
+      responses, results, o,
+      [&](Json& j, size_t i) { JsonMixtureFit(j, study, responses[i], d, results[i], o); },
+      [&](size_t i) { PrintMixtureFit(study, responses[i], d, results[i], o); });
 }
 
 }  // namespace blendsim::qbd::cli

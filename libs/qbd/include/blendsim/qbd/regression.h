@@ -48,6 +48,10 @@ absl::StatusOr<OlsFit> FitOls(const Eigen::MatrixXd& x, const Eigen::VectorXd& y
 // centred cross-product matrix). NaN for column 0. `fit` is FitOls(x, ...).
 Eigen::VectorXd VarianceInflation(const Eigen::MatrixXd& x, const OlsFit& fit);
 
+// PRESS = sum_i (e_i / (1 - h_ii))^2, the leave-one-out prediction error sum of squares; NaN
+// when a run has leverage 1 (1 - h < 1e-12).
+double PredictedResidualSs(const OlsFit& fit);
+
 // Quantiles and tails from Boost.Math (students_t, fisher_f, normal).
 double StudentTQuantile(double probability, double df);
 double StudentTTwoSidedP(double t, double df);
