@@ -472,6 +472,11 @@ absl::StatusOr<std::vector<SnapshotInfo>> ListSnapshotsIn(hid_t file) {
     BLENDSIM_ASSIGN_OR_RETURN(Hid radii, OpenDataset(g.get(), "radii_m"));
     BLENDSIM_ASSIGN_OR_RETURN(std::vector<hsize_t> dims, DatasetDims(radii.get()));
     s.particles = dims.empty() ? 0 : static_cast<int64_t>(dims[0]);
+    s.has_ids = Exists(g.get(), "ids");
+    s.engine_time_s = s.time_s;
+    if (H5Aexists(g.get(), "engine_time_s") > 0) {
+      BLENDSIM_ASSIGN_OR_RETURN(s.engine_time_s, ReadScalarAttr<double>(g.get(), "engine_time_s"));
+    }
     out.push_back(std::move(s));
   }
   std::sort(out.begin(), out.end(),
@@ -655,14 +660,28 @@ absl::StatusOr<std::unique_ptr<ResultsWriter>> ResultsWriter::Open(const std::st
   writer->file_ = H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (writer->file_ < 0) return H5Error("H5Fopen", h5_path);
   BLENDSIM_ASSIGN_OR_RETURN(const int32_t version, CheckFormat(writer->file_, h5_path));
-  if (version != kFormatVersion) {
+  if (version == 3) BLENDSIM_RETURN_IF_ERROR(writer->UpgradeFromVersion3());
+  if (version != 3 && version != kFormatVersion) {
     // Appending would mix two layouts in one file.
     return absl::FailedPreconditionError(absl::StrCat("'", h5_path, "' has format_version ",
                                                       version, "; only ", kFormatVersion,
-                                                      " files are appended to"));
+                                                      " files (and version 3, upgraded) are "
+                                                      "appended to"));
   }
   BLENDSIM_RETURN_IF_ERROR(writer->LoadLayout());
   return writer;
+}
+
+// Version 4 adds to version 3 only what a snapshot may carry: engine_time_s (a version-3
+// snapshot's time_s was the engine's time, so it is copied), and the optional ids and angular
+// velocities (left absent). The snapshots keep their time_s.
+absl::Status ResultsWriter::UpgradeFromVersion3() {
+  BLENDSIM_ASSIGN_OR_RETURN(const std::vector<SnapshotInfo> snapshots, ListSnapshotsIn(file_));
+  for (const SnapshotInfo& info : snapshots) {
+    BLENDSIM_ASSIGN_OR_RETURN(Hid g, OpenGroup(file_, info.group));
+    BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<double>(g.get(), "engine_time_s", info.time_s));
+  }
+  return WriteScalarAttr<int32_t>(file_, "format_version", kFormatVersion);
 }
 
 ResultsWriter::~ResultsWriter() {
@@ -921,6 +940,13 @@ absl::Status ResultsWriter::AppendSnapshot(const SnapshotView& s) {
                      ", material_index ", s.material_index.size(), ", velocities ",
                      s.velocities_m_s.size(), " (expected 3N, N, N, 3N)"));
   }
+  const bool ids = !s.ids.empty();
+  if ((ids && s.ids.size() != n) ||
+      s.angular_velocities_rad_s.size() != (ids ? 3 * n : size_t{0})) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "snapshot ids ", s.ids.size(), " and angular velocities ",
+        s.angular_velocities_rad_s.size(), ": expected N and 3N (N = ", n, "), or both empty"));
+  }
   const size_t parts = static_cast<size_t>(vessel_parts_);
   if (!s.vessel_poses.empty() && s.vessel_poses.size() != parts) {
     return absl::InvalidArgumentError(absl::StrCat("snapshot has ", s.vessel_poses.size(),
@@ -932,8 +958,12 @@ absl::Status ResultsWriter::AppendSnapshot(const SnapshotView& s) {
   info.time_s = s.time_s;
   info.particles = static_cast<int64_t>(n);
   info.group = SnapshotGroup(info.index);
+  info.has_ids = ids;
+  info.engine_time_s = s.engine_time_s.value_or(s.time_s);
   BLENDSIM_ASSIGN_OR_RETURN(Hid g, CreateGroup(file_, info.group));
   BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<double>(g.get(), "time_s", s.time_s));
+  BLENDSIM_RETURN_IF_ERROR(
+      WriteScalarAttr<double>(g.get(), "engine_time_s", s.engine_time_s.value_or(s.time_s)));
   BLENDSIM_RETURN_IF_ERROR(WriteScalarAttr<int32_t>(g.get(), "index", info.index));
   const int z = deflate_level_;
   BLENDSIM_RETURN_IF_ERROR(
@@ -943,6 +973,11 @@ absl::Status ResultsWriter::AppendSnapshot(const SnapshotView& s) {
       WriteDataset<int32_t>(g.get(), "material_index", "1", {n}, s.material_index, z));
   BLENDSIM_RETURN_IF_ERROR(
       WriteDataset<double>(g.get(), "velocities_m_s", "m/s", {n, 3}, s.velocities_m_s, z));
+  if (ids) {
+    BLENDSIM_RETURN_IF_ERROR(WriteDataset<int64_t>(g.get(), "ids", "1", {n}, s.ids, z));
+    BLENDSIM_RETURN_IF_ERROR(WriteDataset<double>(g.get(), "angular_velocities_rad_s", "rad/s",
+                                                  {n, 3}, s.angular_velocities_rad_s, z));
+  }
   if (parts > 0) {
     const std::vector<VesselPose> poses =
         s.vessel_poses.empty()
@@ -1039,24 +1074,24 @@ absl::Status ResultsWriter::WriteNamedSeries(const NamedSeries& series) {
   return absl::OkStatus();
 }
 
-absl::Status ResultsWriter::TruncateAfter(double time_s) {
+absl::Status ResultsWriter::KeepFirst(int64_t series_rows, int32_t snapshots) {
   if (file_ < 0) return absl::FailedPreconditionError("results file is closed");
-  if (blend_series_) {
-    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> times,
-                              ReadDataset<double>(file_, "/series/time_s", 1));
-    hsize_t keep = 0;
-    while (keep < times.size() && times[keep] <= time_s) ++keep;
+  if (series_rows < 0 || snapshots < 0) {
+    return absl::InvalidArgumentError("KeepFirst: counts must be >= 0");
+  }
+  if (blend_series_ && series_rows < series_rows_) {
+    const hsize_t keep = static_cast<hsize_t>(series_rows);
     BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/index", keep));
     for (const char* path : kScalarSeries) {
       BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, path, keep));
     }
     BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/bin_content_pct", keep));
     BLENDSIM_RETURN_IF_ERROR(ResizeRows(file_, "/series/bin_particles", keep));
-    series_rows_ = static_cast<int64_t>(keep);
+    series_rows_ = series_rows;
   }
   std::vector<SnapshotInfo> kept;
-  for (SnapshotInfo& s : snapshots_) {
-    if (s.time_s > time_s) {
+  for (SnapshotInfo& s : snapshots_) {  // sorted by index
+    if (static_cast<int32_t>(kept.size()) >= snapshots) {
       if (H5Ldelete(file_, s.group.c_str(), H5P_DEFAULT) < 0) return H5Error("H5Ldelete", s.group);
     } else {
       kept.push_back(std::move(s));
@@ -1261,6 +1296,15 @@ absl::StatusOr<Snapshot> ReadSnapshot(const std::string& h5_path, int32_t index)
   BLENDSIM_ASSIGN_OR_RETURN(s.radii_m, ReadDataset<double>(g.get(), "radii_m", 1));
   BLENDSIM_ASSIGN_OR_RETURN(s.material_index, ReadDataset<int32_t>(g.get(), "material_index", 1));
   BLENDSIM_ASSIGN_OR_RETURN(s.velocities_m_s, ReadDataset<double>(g.get(), "velocities_m_s", 2));
+  s.engine_time_s = s.time_s;  // before format 4 time_s was the engine's time
+  if (H5Aexists(g.get(), "engine_time_s") > 0) {
+    BLENDSIM_ASSIGN_OR_RETURN(s.engine_time_s, ReadScalarAttr<double>(g.get(), "engine_time_s"));
+  }
+  if (Exists(g.get(), "ids")) {
+    BLENDSIM_ASSIGN_OR_RETURN(s.ids, ReadDataset<int64_t>(g.get(), "ids", 1));
+    BLENDSIM_ASSIGN_OR_RETURN(s.angular_velocities_rad_s,
+                              ReadDataset<double>(g.get(), "angular_velocities_rad_s", 2));
+  }
   if (Exists(g.get(), "vessel_rotation")) {
     BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> rotation,
                               ReadDataset<double>(g.get(), "vessel_rotation", 3));
@@ -1282,7 +1326,8 @@ absl::StatusOr<Snapshot> ReadSnapshot(const std::string& h5_path, int32_t index)
   }
   const size_t n = s.radii_m.size();
   if (s.positions_m.size() != 3 * n || s.material_index.size() != n ||
-      s.velocities_m_s.size() != 3 * n) {
+      s.velocities_m_s.size() != 3 * n || (!s.ids.empty() && s.ids.size() != n) ||
+      s.angular_velocities_rad_s.size() != (s.ids.empty() ? size_t{0} : 3 * n)) {
     return absl::DataLossError(absl::StrCat("HDF5: snapshot ", group, " datasets disagree"));
   }
   return s;

@@ -163,6 +163,8 @@ std::string BuildXdmf(const std::string& h5_file_name, const XdmfContents& conte
     const std::string base = absl::StrCat(file, ":", s.group, "/");
     absl::StrAppend(&out, "      <Grid Name=\"snapshot_", s.index, "\" GridType=\"Uniform\">\n",
                     "        <Time Value=\"", Shortest(s.time_s), "\"/>\n",
+                    "        <Information Name=\"engine_time_s\" Value=\"",
+                    Shortest(s.engine_time_s), "\"/>\n",
                     "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"", n,
                     "\" NodesPerElement=\"1\"/>\n", "        <Geometry GeometryType=\"XYZ\">\n",
                     DataItem(n3, "Float", 8, base + "positions_m"), "        </Geometry>\n");
@@ -178,6 +180,17 @@ std::string BuildXdmf(const std::string& h5_file_name, const XdmfContents& conte
                     "        <Attribute Name=\"velocity_m_s\" AttributeType=\"Vector\" "
                     "Center=\"Node\">\n",
                     DataItem(n3, "Float", 8, base + "velocities_m_s"), "        </Attribute>\n");
+    if (s.has_ids) {
+      absl::StrAppend(&out,
+                      "        <Attribute Name=\"id\" AttributeType=\"Scalar\" "
+                      "Center=\"Node\">\n",
+                      DataItem(n, "Int", 8, base + "ids"), "        </Attribute>\n");
+      absl::StrAppend(&out,
+                      "        <Attribute Name=\"angular_velocity_rad_s\" "
+                      "AttributeType=\"Vector\" Center=\"Node\">\n",
+                      DataItem(n3, "Float", 8, base + "angular_velocities_rad_s"),
+                      "        </Attribute>\n");
+    }
     out += "      </Grid>\n";
   }
   out += "    </Grid>\n";

@@ -301,7 +301,7 @@ TEST_F(ResultsFile, XdmfReferencesExistingDatasetsWithMatchingDimensions) {
   EXPECT_EQ(checked, 2 * (4 + 3 + 3));
 }
 
-TEST_F(ResultsFile, ReopenAppendsAndTruncateAfterDropsLaterRowsAndSnapshots) {
+TEST_F(ResultsFile, ReopenAppendsAndKeepFirstDropsLaterRowsAndSnapshots) {
   const std::string path = TempPath("resume.h5");
   {
     WriterOptions options;
@@ -319,8 +319,10 @@ TEST_F(ResultsFile, ReopenAppendsAndTruncateAfterDropsLaterRowsAndSnapshots) {
     ASSERT_TRUE(w.ok()) << w.status();
     EXPECT_EQ((*w)->n_bins(), 2);
     EXPECT_EQ((*w)->series_rows(), 5);
-    ASSERT_TRUE((*w)->TruncateAfter(1.0).ok());  // keeps t = 0, 0.5, 1.0
+    ASSERT_TRUE((*w)->KeepFirst(3, 3).ok());  // keeps t = 0, 0.5, 1.0
     EXPECT_EQ((*w)->series_rows(), 3);
+    EXPECT_EQ((*w)->snapshots().size(), 3u);
+    EXPECT_EQ((*w)->KeepFirst(-1, 0).code(), absl::StatusCode::kInvalidArgument);
     ASSERT_TRUE((*w)->AppendSeriesRow(Row(3, 1.5, {5, 6}, {7, 8})).ok());
     ASSERT_TRUE((*w)->AppendSnapshot(MakeSnapshot(1.5, 2).View()).ok());
     EXPECT_FALSE((*w)->AppendSeriesRow(Row(4, 2.0, {5}, {7})).ok());  // wrong bin count
@@ -838,7 +840,7 @@ TEST_F(ResultsFile, ABulkTestFileHoldsMeasurementsAndNamedSeriesAndNoBlendSeries
   auto w = ResultsWriter::Open(path);
   ASSERT_TRUE(w.ok()) << w.status();
   EXPECT_FALSE((*w)->blend_series());
-  ASSERT_TRUE((*w)->TruncateAfter(0).ok());
+  ASSERT_TRUE((*w)->KeepFirst(0, 0).ok());
   ASSERT_TRUE((*w)->Close().ok());
 }
 
@@ -895,6 +897,120 @@ TEST_F(ResultsFile, ReadsAFileOfFormatVersion2) {
   const std::string copy = TempPath("format_v2.h5");
   std::filesystem::copy_file(fixture, copy);
   EXPECT_EQ(ResultsWriter::Open(copy).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+// libs/results/tests/data/format_v3.h5 was written by the format-3 writer
+// (data/make_format_v3.cc gives how and with which values).
+TEST_F(ResultsFile, ReadsAFileOfFormatVersion3) {
+  const std::string fixture = std::string(BLENDSIM_RESULTS_TEST_DATA) + "/format_v3.h5";
+  auto rows = ReadSeries(fixture);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ((*rows)[1].time_s, 0.5);
+  EXPECT_THAT((*rows)[1].bin_content_pct, ElementsAre(101.0, 98.0));
+  auto m = ReadRunMetadata(fixture);
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->name, "format v3 fixture");
+  EXPECT_EQ(m->software.version, "0.1.0 (1906a61)");
+  auto list = ListSnapshots(fixture);
+  ASSERT_TRUE(list.ok()) << list.status();
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_FALSE((*list)[1].has_ids);
+  auto snap = ReadSnapshot(fixture, 1);
+  ASSERT_TRUE(snap.ok()) << snap.status();
+  EXPECT_EQ(snap->time_s, 0.500025);  // format 3 stored the engine's time
+  EXPECT_EQ(snap->engine_time_s, 0.500025);
+  EXPECT_THAT(snap->ids, IsEmpty());
+  EXPECT_THAT(snap->angular_velocities_rad_s, IsEmpty());
+  ASSERT_EQ(snap->vessel_poses.size(), 2u);
+  EXPECT_EQ(snap->vessel_poses[1].rotation[5], -1.0);
+  ASSERT_EQ(snap->vessel_vertices_m.size(), 18u);
+  EXPECT_EQ(snap->vessel_vertices_m[3 * 4 + 2], 0.1);  // (0.1, 0.1, 0) turned to (0.1, 0, 0.1)
+  auto vessel = ReadVessel(fixture);
+  ASSERT_TRUE(vessel.ok()) << vessel.status();
+  EXPECT_THAT(vessel->part_names, ElementsAre("shell", "lid"));
+  auto measurements = ReadMeasurements(fixture);
+  ASSERT_TRUE(measurements.ok()) << measurements.status();
+  ASSERT_EQ(measurements->size(), 1u);
+  EXPECT_EQ((*measurements)[0].mean, 38.5);
+  EXPECT_THAT((*measurements)[0].sample_times_s, ElementsAre(0.25, 0.5));
+  auto series = ReadNamedSeries(fixture);
+  ASSERT_TRUE(series.ok()) << series.status();
+  ASSERT_EQ(series->size(), 1u);
+  EXPECT_EQ((*series)[0].columns[1].units, "deg");
+}
+
+// A job running under the format-3 writer resumes under this one: Open() upgrades the file in
+// place, the old snapshots keep their times, and the new ones carry ids and nominal times.
+TEST_F(ResultsFile, OpenUpgradesAFileOfFormatVersion3) {
+  const std::string copy = TempPath("format_v3.h5");
+  std::filesystem::copy_file(std::string(BLENDSIM_RESULTS_TEST_DATA) + "/format_v3.h5", copy);
+  {
+    auto w = ResultsWriter::Open(copy);
+    ASSERT_TRUE(w.ok()) << w.status();
+    ASSERT_TRUE((*w)->KeepFirst(2, 2).ok());
+    SnapshotData s = MakeSnapshot(1.0, 3);
+    const std::vector<int64_t> ids = {7, 3, 11};
+    const std::vector<double> omega = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+    SnapshotView view = s.View();
+    view.ids = ids;
+    view.angular_velocities_rad_s = omega;
+    view.engine_time_s = 1.0000125;
+    view.vessel_poses = {};
+    ASSERT_TRUE((*w)->AppendSnapshot(view).ok());
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  const hid_t file = H5Fopen(copy.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t attr = H5Aopen(file, "format_version", H5P_DEFAULT);
+  int32_t version = 0;
+  EXPECT_GE(H5Aread(attr, H5T_NATIVE_INT32, &version), 0);
+  H5Aclose(attr);
+  H5Fclose(file);
+  EXPECT_EQ(version, kFormatVersion);
+  auto old = ReadSnapshot(copy, 1);
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_EQ(old->time_s, 0.500025);
+  EXPECT_EQ(old->engine_time_s, 0.500025);
+  auto added = ReadSnapshot(copy, 2);
+  ASSERT_TRUE(added.ok()) << added.status();
+  EXPECT_EQ(added->time_s, 1.0);
+  EXPECT_EQ(added->engine_time_s, 1.0000125);
+  EXPECT_THAT(added->ids, ElementsAre(7, 3, 11));
+  EXPECT_EQ(added->angular_velocities_rad_s[5], 6.0);
+  auto measurements = ReadMeasurements(copy);
+  ASSERT_TRUE(measurements.ok()) << measurements.status();
+  EXPECT_EQ(measurements->size(), 1u);
+}
+
+TEST_F(ResultsFile, SnapshotIdsAndAngularVelocitiesRoundTripAndAreCheckedAndDrawn) {
+  const std::string path = TempPath("ids.h5");
+  auto w = ResultsWriter::Create(path, WriterOptions{});
+  ASSERT_TRUE(w.ok());
+  SnapshotData s = MakeSnapshot(0.25, 2);
+  const std::vector<int64_t> ids = {5, 9};
+  const std::vector<double> omega = {0.5, -1, 2, 3, 4, -5};
+  SnapshotView view = s.View();
+  view.ids = ids;
+  EXPECT_EQ((*w)->AppendSnapshot(view).code(), absl::StatusCode::kInvalidArgument);  // no omega
+  view.angular_velocities_rad_s = omega;
+  ASSERT_TRUE((*w)->AppendSnapshot(view).ok());
+  ASSERT_TRUE((*w)->AppendSnapshot(s.View()).ok());  // neither: allowed
+  ASSERT_TRUE((*w)->Close().ok());
+  auto first = ReadSnapshot(path, 0);
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_THAT(first->ids, ElementsAre(5, 9));
+  EXPECT_EQ(first->angular_velocities_rad_s, omega);
+  EXPECT_EQ(first->engine_time_s, 0.25);  // unset: the nominal time
+  auto second = ReadSnapshot(path, 1);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_THAT(second->ids, IsEmpty());
+  std::ifstream xdmf(TempPath("ids.xdmf"));
+  const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("Name=\"angular_velocity_rad_s\"");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(text.find("Name=\"angular_velocity_rad_s\"", at + 1), std::string::npos);
+  EXPECT_NE(text.find("ids.h5:/snapshots/000000/ids"), std::string::npos);
 }
 
 }  // namespace

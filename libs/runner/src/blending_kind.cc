@@ -164,6 +164,7 @@ absl::Status BlendingKind::RecordSeriesPoint(JobRun& run, int index) {
 }
 
 absl::Status BlendingKind::Execute(JobRun& run) {
+  run.SnapshotEveryInterval();
   const double duration = run.spec().blending().duration_s();
   const int points = static_cast<int>(std::floor(duration / run.SaveInterval() + 1e-9)) + 1;
   figures_.emplace(charge_.vessel(), charge_.api_material(), points);

@@ -49,6 +49,7 @@ class DrumTestKind : public JobKind {
   }
 
   absl::Status Execute(JobRun& run) override {
+    run.SnapshotEveryInterval();
     v1::Measurement& angle = AngleMeasurement(run);
     const double period = 60.0 / test_.speed_rpm();
     const int samples =

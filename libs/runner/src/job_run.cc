@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -75,6 +78,42 @@ std::vector<std::string> BinNames(const std::vector<blend::SamplingBin>& bins) {
 }
 
 // Steps needed to reach simulated time `target` from `now` (at least 1).
+// walls.csv: one row per wall and save; every number in its shortest round-trip form.
+constexpr const char* kWallLoadsHeader =
+    "time_s,wall,fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,impulse_x_n_s,impulse_y_n_s,"
+    "impulse_z_n_s,angular_impulse_x_n_m_s,angular_impulse_y_n_m_s,angular_impulse_z_n_m_s";
+// The header before the angular impulse columns (and six-digit numbers).
+constexpr const char* kWallLoadsHeaderWithoutAngularImpulse =
+    "time_s,wall,fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,impulse_x_n_s,impulse_y_n_s,"
+    "impulse_z_n_s";
+
+std::string RoundTrip(double v) {
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), v);
+  return ec == std::errc() ? std::string(buffer, end) : absl::StrCat(v);
+}
+
+// A walls.csv of the previous layout (a run resumed after an upgrade) gets the angular
+// impulse columns, empty in its old rows, so the file keeps one header.
+absl::Status UpgradeWallLoads(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string header;
+  if (!in || !std::getline(in, header) || header != kWallLoadsHeaderWithoutAngularImpulse) {
+    return absl::OkStatus();
+  }
+  std::ostringstream rows;
+  rows << kWallLoadsHeader << "\n";
+  for (std::string line; std::getline(in, line);) rows << line << ",,,\n";
+  in.close();
+  const auto tmp = std::filesystem::path(path.string() + ".tmp");
+  std::ofstream(tmp) << rows.str();
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    return absl::InternalError(absl::StrCat("cannot rewrite ", path.string(), ": ", ec.message()));
+  return absl::OkStatus();
+}
+
 int64_t StepsUntil(double now, double target, double dt) {
   return std::max<int64_t>(1, static_cast<int64_t>(std::ceil((target - now) / dt - 1e-6)));
 }
@@ -173,9 +212,17 @@ void JobRun::EmitSetUpProgress(const std::string& phase, std::size_t done, std::
 
 absl::Status JobRun::AdvanceTo(double target) {
   const double dt = sim_->time_step_s();
+  const bool snapshots =
+      snapshot_every_interval_ && (spec_.output().snapshots() || kind_->SnapshotsAlways());
   while (sim_->time_s() < target - 0.5 * dt) {
+    double stop = target;
+    if (snapshots) {
+      BLENDSIM_RETURN_IF_ERROR(MaybeSnapshot());  // one due now (at the clock's start)
+      stop = std::min(
+          stop, kind_->ResultsTimeOrigin(*this) + state_.snapshots_written() * SnapshotInterval());
+    }
     // Chunks of roughly kPollIntervalS wall time, estimated from the last chunk.
-    const int64_t remaining = StepsUntil(sim_->time_s(), target, dt);
+    const int64_t remaining = StepsUntil(sim_->time_s(), stop, dt);
     const int64_t chunk = std::min<int64_t>(remaining, chunk_steps_);
     const auto t0 = Clock::now();
     sim_->Step(chunk);
@@ -184,6 +231,7 @@ absl::Status JobRun::AdvanceTo(double target) {
       chunk_steps_ = std::clamp<int64_t>(
           static_cast<int64_t>(static_cast<double>(chunk) * kPollIntervalS / took), 10, 100000);
     }
+    if (snapshots) BLENDSIM_RETURN_IF_ERROR(MaybeSnapshot());
     EmitProgress(false);
     if (observer_.StopRequested()) {
       BLENDSIM_RETURN_IF_ERROR(WriteCheckpoint());
@@ -227,7 +275,8 @@ absl::Status JobRun::OpenResults() {
     auto opened = results::ResultsWriter::Open(path);
     if (opened.ok()) {
       writer_ = *std::move(opened);
-      BLENDSIM_RETURN_IF_ERROR(writer_->TruncateAfter(ResultsTime()));
+      BLENDSIM_RETURN_IF_ERROR(
+          writer_->KeepFirst(state_.series_size(), state_.snapshots_written()));
       if (writer_->series_rows() == state_.series_size()) return absl::OkStatus();
       writer_.reset();  // out of step with the checkpoint: rewrite from the checkpoint
     }
@@ -274,21 +323,31 @@ absl::Status JobRun::MaybeSnapshot() {
   const double due = state_.snapshots_written() * SnapshotInterval();
   if (ResultsTime() < due - 0.5 * sim_->time_step_s()) return absl::OkStatus();
   const auto& p = sim_->particles();
-  std::vector<double> positions(3 * p.size()), velocities(3 * p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  const std::size_t n = p.size();
+  std::vector<double> positions(3 * n), velocities(3 * n), angular(3 * n);
+  std::vector<int64_t> ids(n);
+  for (std::size_t i = 0; i < n; ++i) {
     positions[3 * i] = p.x()[i];
     positions[3 * i + 1] = p.y()[i];
     positions[3 * i + 2] = p.z()[i];
     velocities[3 * i] = p.vx()[i];
     velocities[3 * i + 1] = p.vy()[i];
     velocities[3 * i + 2] = p.vz()[i];
+    angular[3 * i] = p.wx()[i];
+    angular[3 * i + 1] = p.wy()[i];
+    angular[3 * i + 2] = p.wz()[i];
+    ids[i] = static_cast<int64_t>(p.id()[i]);
   }
   results::SnapshotView view;
-  view.time_s = ResultsTime();
+  const double now = ResultsTime();
+  view.time_s = std::abs(now - due) <= sim_->time_step_s() ? due : now;
+  view.engine_time_s = now;
   view.positions_m = positions;
   view.radii_m = p.radius();
   view.material_index = p.material();
   view.velocities_m_s = velocities;
+  view.ids = ids;
+  view.angular_velocities_rad_s = angular;
   std::vector<results::VesselPose> poses;
   if (vessel_) {
     for (std::size_t part = 0; part < vessel_->walls.size(); ++part) {
@@ -310,18 +369,18 @@ absl::Status JobRun::MaybeSnapshot() {
 absl::Status JobRun::WriteWallLoads() {
   if (sim_->num_walls() == 0) return absl::OkStatus();
   const auto path = options_.out_dir / "walls.csv";
+  BLENDSIM_RETURN_IF_ERROR(UpgradeWallLoads(path));
   const bool fresh = !std::filesystem::exists(path);
   std::ofstream out(path, std::ios::app);
-  if (fresh) {
-    out << "time_s,wall,fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,impulse_x_n_s,impulse_y_n_s,"
-           "impulse_z_n_s\n";
-  }
+  if (fresh) out << kWallLoadsHeader << "\n";
   for (int w = 0; w < sim_->num_walls(); ++w) {
-    const auto& load = sim_->wall_load(w);
-    out << absl::StrCat(ResultsTime(), ",", sim_->wall(w).name, ",", load.force_n.x, ",",
-                        load.force_n.y, ",", load.force_n.z, ",", load.torque_n_m.x, ",",
-                        load.torque_n_m.y, ",", load.torque_n_m.z, ",", load.impulse_n_s.x, ",",
-                        load.impulse_n_s.y, ",", load.impulse_n_s.z, "\n");
+    const dem::WallLoad& load = sim_->wall_load(w);
+    out << RoundTrip(ResultsTime()) << "," << sim_->wall(w).name;
+    for (const dem::Vec3& v :
+         {load.force_n, load.torque_n_m, load.impulse_n_s, load.angular_impulse_n_m_s}) {
+      out << "," << RoundTrip(v.x) << "," << RoundTrip(v.y) << "," << RoundTrip(v.z);
+    }
+    out << "\n";
   }
   if (!out) return absl::InternalError(absl::StrCat("cannot write ", path.string()));
   return absl::OkStatus();
@@ -392,18 +451,7 @@ absl::Status JobRun::Finish() {
   kind_->Conclude(*this);
   const results::RunMetadata meta = Metadata();
   BLENDSIM_RETURN_IF_ERROR(writer_->WriteRunMetadata(meta));
-  std::vector<results::MeasurementRecord> measurements;
-  for (const v1::Measurement& m : state_.report().measurements()) {
-    if (m.name().starts_with('_')) continue;  // a kind's internal record
-    measurements.push_back(
-        {m.name(), m.unit(), kind_->MeasurementDescription(m.name()), m.mean(), m.sd(),
-         std::vector<double>(m.samples().begin(), m.samples().end()),
-         std::vector<double>(m.sample_times_s().begin(), m.sample_times_s().end())});
-  }
-  if (!measurements.empty()) BLENDSIM_RETURN_IF_ERROR(writer_->WriteMeasurements(measurements));
-  for (const results::NamedSeries& series : kind_series_) {
-    BLENDSIM_RETURN_IF_ERROR(writer_->WriteNamedSeries(series));
-  }
+  BLENDSIM_RETURN_IF_ERROR(WriteMeasurementsAndKindSeries(false));
   BLENDSIM_RETURN_IF_ERROR(writer_->Close());
   if (!kind_->HasBlendSeries()) return absl::OkStatus();  // its quantities are in results.h5
 
@@ -413,6 +461,34 @@ absl::Status JobRun::Finish() {
   std::ofstream(options_.out_dir / "series.csv") << results::SeriesToCsv(rows, names);
   std::ofstream(options_.out_dir / "series.json")
       << results::SeriesToJson(rows, names, kind_->HasEndPoint() ? &meta.end_point : nullptr);
+  return absl::OkStatus();
+}
+
+absl::Status JobRun::WriteMeasurementsAndKindSeries(bool partial) {
+  std::vector<results::MeasurementRecord> measurements;
+  for (const v1::Measurement& m : state_.report().measurements()) {
+    if (m.name().starts_with('_')) continue;  // a kind's internal record
+    results::MeasurementRecord& r = measurements.emplace_back(results::MeasurementRecord{
+        m.name(), m.unit(), kind_->MeasurementDescription(m.name()), m.mean(), m.sd(),
+        std::vector<double>(m.samples().begin(), m.samples().end()),
+        std::vector<double>(m.sample_times_s().begin(), m.sample_times_s().end())});
+    if (partial) {  // the kind's Conclude() has not run: the mean and SD of the samples so far
+      const double count = static_cast<double>(r.samples.size());
+      double sum = 0, squares = 0;
+      for (double x : r.samples) sum += x;
+      r.mean = count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
+      for (double x : r.samples) squares += (x - r.mean) * (x - r.mean);
+      r.sd =
+          count > 1 ? std::sqrt(squares / (count - 1)) : std::numeric_limits<double>::quiet_NaN();
+      r.description =
+          absl::StrCat(r.description, r.description.empty() ? "" : "; ",
+                       "partial: the run was stopped after ", r.samples.size(), " samples");
+    }
+  }
+  if (!measurements.empty()) BLENDSIM_RETURN_IF_ERROR(writer_->WriteMeasurements(measurements));
+  for (const results::NamedSeries& series : kind_series_) {
+    BLENDSIM_RETURN_IF_ERROR(writer_->WriteNamedSeries(series));
+  }
   return absl::OkStatus();
 }
 
@@ -450,7 +526,17 @@ absl::StatusOr<RunResult> JobRun::Run() {
 
   BLENDSIM_RETURN_IF_ERROR(kind_->Prepare(*this));
   BLENDSIM_RETURN_IF_ERROR(OpenResults());
-  BLENDSIM_RETURN_IF_ERROR(kind_->Execute(*this));
+  if (absl::Status executed = kind_->Execute(*this); !executed.ok()) {
+    if (executed.code() == absl::StatusCode::kCancelled && writer_) {
+      // A stopped run keeps what it measured so far beside its snapshots and series.
+      if (absl::Status kept = WriteMeasurementsAndKindSeries(true); !kept.ok()) {
+        return absl::Status(executed.code(),
+                            absl::StrCat(executed.message(), "; ", kept.message()));
+      }
+      (void)writer_->Flush();
+    }
+    return executed;
+  }
   EmitProgress(true);
   BLENDSIM_RETURN_IF_ERROR(Finish());
 

@@ -78,8 +78,15 @@ class JobRun {
   // A kind-specific series for the results file (/kind_series), written when the run ends;
   // one of the same name replaces it.
   void AddKindSeries(results::NamedSeries series);
-  // A particle snapshot when one is due (every snapshot interval of results time).
+  // A particle snapshot when one is due (every snapshot interval of results time). Its time_s
+  // is the nominal k * interval when the state is within a time step of it (always, with
+  // SnapshotEveryInterval()), else the results time of an event-driven call (a tap, a
+  // cycle's end); engine_time_s is the results time of the state.
   absl::Status MaybeSnapshot();
+  // From now on AdvanceTo() stops at every snapshot time on its way and takes the snapshot, so
+  // a snapshot interval finer than the kind's own cadence (the save interval, the drum's
+  // samples) is honoured. For kinds whose results clock runs (ResultsTime() >= 0) from here on.
+  void SnapshotEveryInterval() { snapshot_every_interval_ = true; }
   // One row per wall of forces, torques and impulses at the current results time (walls.csv).
   absl::Status WriteWallLoads();
   // output.save_interval_s with the kind's default (spec::SaveIntervalS).
@@ -94,6 +101,8 @@ class JobRun {
   // The results file's /run: the spec, the software and the report so far.
   results::RunMetadata Metadata() const;
   double SnapshotInterval() const;
+  // Writes /measurements and /kind_series as they stand (at the end, or when cancelled).
+  absl::Status WriteMeasurementsAndKindSeries(bool partial);
 
   using Clock = std::chrono::steady_clock;
   const v1::JobSpec& spec_;
@@ -106,6 +115,7 @@ class JobRun {
   int64_t particle_steps_at_start_ = 0;
   double time_at_start_ = 0.0;  // simulated time when this attempt started stepping (resumed)
   int64_t chunk_steps_ = 50;
+  bool snapshot_every_interval_ = false;
 
   std::unique_ptr<dem::Simulation> sim_;
   v1::RunnerCheckpoint state_;

@@ -28,6 +28,7 @@ class SimulationKind : public JobKind {
   }
 
   absl::Status Execute(JobRun& run) override {
+    run.SnapshotEveryInterval();
     const double duration = run.spec().simulation().duration_s();
     const double save = run.SaveInterval();
     const int saves = static_cast<int>(std::floor(duration / save + 1e-9));

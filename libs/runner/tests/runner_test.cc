@@ -11,8 +11,10 @@
 #include <string>
 
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "blendsim/common/version.h"
 #include "blendsim/results/results_file.h"
 #include "blendsim/spec/spec_files.h"
@@ -142,6 +144,65 @@ simulation:
   EXPECT_EQ(rows, 1 + 5);  // header + one row per save interval
 }
 
+// A snapshot interval finer than the save interval is honoured: a snapshot at every 5 ms with
+// its nominal time, the engine's time within a step of it, the particles' ids and spins; and
+// walls.csv holds every number in full (shortest round-trip) and the angular impulse.
+TEST(RunJob, AFinerSnapshotIntervalIsHonouredWithNominalTimesIdsAndSpins) {
+  const auto dir = TempDir("fine_snapshots");
+  v1::JobSpec spec = Parse(std::string(kSoftMaterials) + R"(
+engine: {threads: 1}
+output: {save_interval_s: 0.01, snapshot_interval_s: 0.005}
+simulation:
+  duration_s: 0.03
+  particles:
+    - {position_m: {z: 0.0021}, radius_m: 0.002, material: api, angular_velocity_rad_s: {y: 30}}
+    - {position_m: {x: 0.01, z: 0.01}, radius_m: 0.002, material: filler}
+  walls: [{name: floor, material: steel, plane: {normal: {z: 1}}}]
+)");
+  RunObserver observer;
+  auto result = RunJob(spec, Options(dir), observer);
+  ASSERT_TRUE(result.ok()) << result.status();
+  const std::string h5 = (dir / "results.h5").string();
+  auto snapshots = results::ListSnapshots(h5);
+  ASSERT_TRUE(snapshots.ok()) << snapshots.status();
+  ASSERT_EQ(snapshots->size(), 7u);  // t = 0, 0.005, ..., 0.03
+  const double dt = result->report.time_step_s();
+  for (const results::SnapshotInfo& info : *snapshots) {
+    auto snapshot = results::ReadSnapshot(h5, info.index);
+    ASSERT_TRUE(snapshot.ok()) << snapshot.status();
+    EXPECT_EQ(snapshot->time_s, info.index * 0.005);
+    EXPECT_LE(std::abs(snapshot->engine_time_s - snapshot->time_s), dt) << info.index;
+    ASSERT_EQ(snapshot->ids.size(), 2u);
+    ASSERT_EQ(snapshot->angular_velocities_rad_s.size(), 6u);
+    EXPECT_NE(snapshot->ids[0], snapshot->ids[1]);
+    if (info.index == 0) {
+      EXPECT_EQ(snapshot->angular_velocities_rad_s[1], 30.0);
+    }
+  }
+  std::ifstream walls(dir / "walls.csv");
+  std::string header, row;
+  ASSERT_TRUE(std::getline(walls, header));
+  EXPECT_EQ(header,
+            "time_s,wall,fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,impulse_x_n_s,impulse_y_n_s,"
+            "impulse_z_n_s,angular_impulse_x_n_m_s,angular_impulse_y_n_m_s,"
+            "angular_impulse_z_n_m_s");
+  int rows = 0;
+  bool long_number = false;
+  while (std::getline(walls, row)) {
+    const std::vector<std::string> cells = absl::StrSplit(row, ',');
+    ASSERT_EQ(cells.size(), 14u) << row;
+    for (std::size_t c = 2; c < cells.size(); ++c) {
+      double v = 0;
+      EXPECT_TRUE(absl::SimpleAtod(cells[c], &v)) << cells[c];
+      long_number |= cells[c].find_first_of("123456789") != std::string::npos &&
+                     cells[c].size() > 10;  // more than six significant digits
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3);  // one per save interval
+  EXPECT_TRUE(long_number);
+}
+
 // A simulation job's mesh walls are its results file's vessel, posed at every snapshot: a
 // square paddle (two triangles, four vertices) below the floor turns about z at 100 rpm, so at
 // t its vertices are the rest ones turned by 2 pi (100 / 60) t about z (30 degrees every
@@ -200,7 +261,10 @@ simulation:
   for (const results::SnapshotInfo& info : *snapshots) {
     auto snapshot = results::ReadSnapshot(h5, info.index);
     ASSERT_TRUE(snapshot.ok()) << snapshot.status();
-    const double angle = 2 * std::numbers::pi * 100.0 / 60.0 * snapshot->time_s;
+    // The nominal time, and the engine's time of the state (the poses') within a step of it.
+    EXPECT_EQ(snapshot->time_s, info.index * 0.05);
+    EXPECT_LE(std::abs(snapshot->engine_time_s - snapshot->time_s), result->report.time_step_s());
+    const double angle = 2 * std::numbers::pi * 100.0 / 60.0 * snapshot->engine_time_s;
     ASSERT_EQ(snapshot->vessel_poses.size(), 1u);
     EXPECT_NEAR(snapshot->vessel_poses[0].angle_rad, std::remainder(angle, 2 * std::numbers::pi),
                 1e-9)
@@ -537,6 +601,40 @@ TEST(DrumTestKind, TheDynamicAngleRisesWithRollingFriction) {
     angle[i] = m->mean();
   }
   EXPECT_GT(angle[1], angle[0] + 3.0);
+}
+
+// Stops a run once its simulated time has passed `time_s`.
+class StopAfterSimulatedTime : public RunObserver {
+ public:
+  explicit StopAfterSimulatedTime(double time_s) : time_s_(time_s) {}
+  void OnProgress(const v1::Progress& p) override { simulated_s_ = p.simulated_time_s(); }
+  bool StopRequested() override { return simulated_s_ > time_s_; }
+
+ private:
+  double time_s_;
+  double simulated_s_ = 0;
+};
+
+// A stopped drum test keeps what it measured: results.h5 holds the samples taken so far, their
+// mean and SD, and says that they are partial.
+TEST(DrumTestKind, AStoppedTestKeepsItsSamplesSoFarInTheResultsFile) {
+  const auto dir = TempDir("drum_stopped");
+  StopAfterSimulatedTime stopper(1.75);  // settling <= 0.3 s, spin-up 1 s, samples every 0.25 s
+  auto result = RunJob(Parse(SmallDrumTest(0.2)), Options(dir), stopper);
+  ASSERT_EQ(result.status().code(), absl::StatusCode::kCancelled) << result.status();
+  auto measurements = results::ReadMeasurements((dir / "results.h5").string());
+  ASSERT_TRUE(measurements.ok()) << measurements.status();
+  ASSERT_GE(measurements->size(), 1u);
+  const results::MeasurementRecord& angle = (*measurements)[0];
+  EXPECT_EQ(angle.name, "dynamic_angle_of_repose");
+  ASSERT_GE(angle.samples.size(), 1u);
+  ASSERT_LT(angle.samples.size(), 4u);  // not all four
+  double sum = 0;
+  for (double a : angle.samples) sum += a;
+  EXPECT_DOUBLE_EQ(angle.mean, sum / static_cast<double>(angle.samples.size()));
+  EXPECT_NE(angle.description.find("partial: the run was stopped after"), std::string::npos)
+      << angle.description;
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.bin"));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,8 +26,10 @@ namespace blendsim::results {
 // Format version written to the root attribute `format_version`; readers refuse newer files
 // and read every older one (version 1: no units, spec, software, vessel or bins; fixed-length
 // strings; version 2: no measurements, named series, vessel parts or vessel poses, and an
-// empty blend series in every file). docs/results.md gives the layout of each version.
-inline constexpr int kFormatVersion = 3;
+// empty blend series in every file; version 3: a snapshot's time_s is the engine's time, and
+// it has no engine_time_s, particle ids or angular velocities). docs/results.md gives the
+// layout of each version. Open() upgrades a version-3 file to version 4 in place.
+inline constexpr int kFormatVersion = 4;
 
 // Composition the job actually used after coarse-graining (one row per component).
 struct ComponentRecord {
@@ -140,9 +143,13 @@ struct SeriesRow {
   double grid_rsd_pct = 0.0;  // RSD of API fraction over occupied grid cells [%]
 };
 
-// Non-owning view of one particle snapshot. positions_m and velocities_m_s are N x 3,
-// row-major (x0 y0 z0 x1 ...): size 3N; radii_m and material_index size N. vessel_poses:
-// empty (every part at rest) or one pose per vessel part, in a file with a vessel.
+// Non-owning view of one particle snapshot. positions_m, velocities_m_s and
+// angular_velocities_rad_s are N x 3, row-major (x0 y0 z0 x1 ...): size 3N; radii_m,
+// material_index and ids size N. ids and angular_velocities_rad_s may be empty (not stored).
+// vessel_poses: empty (every part at rest) or one pose per vessel part, in a file with a
+// vessel. time_s is the snapshot's nominal time (the k-th snapshot interval, the time of the
+// series row it belongs to); engine_time_s the engine's time of the state, within a time step
+// of it (unset: equal to time_s).
 struct SnapshotView {
   double time_s = 0.0;
   std::span<const double> positions_m;
@@ -150,16 +157,23 @@ struct SnapshotView {
   std::span<const int32_t> material_index;
   std::span<const double> velocities_m_s;
   std::span<const VesselPose> vessel_poses = {};
+  std::span<const int64_t> ids = {};  // stable for a particle's lifetime (engine id)
+  std::span<const double> angular_velocities_rad_s = {};
+  std::optional<double> engine_time_s = {};
 };
 
 // An owning snapshot as read back.
 struct Snapshot {
-  int32_t index = 0;  // NNNNNN in /snapshots/NNNNNN
-  double time_s = 0.0;
+  int32_t index = 0;           // NNNNNN in /snapshots/NNNNNN
+  double time_s = 0.0;         // nominal (format 4); the engine's time in a format-1..3 snapshot
+  double engine_time_s = 0.0;  // the engine's time of the state; = time_s before format 4
   std::vector<double> positions_m;  // 3N, row-major
   std::vector<double> radii_m;
   std::vector<int32_t> material_index;
   std::vector<double> velocities_m_s;  // 3N, row-major
+  // Format 4, when the writer gave them; empty otherwise.
+  std::vector<int64_t> ids;
+  std::vector<double> angular_velocities_rad_s;  // 3N, row-major
   // In a format-3 file with a vessel: each part's pose, and the vessel's vertices in those
   // poses (3V, row-major, world frame); empty otherwise.
   std::vector<VesselPose> vessel_poses;
@@ -171,7 +185,9 @@ struct SnapshotInfo {
   int32_t index = 0;
   double time_s = 0.0;
   int64_t particles = 0;
-  std::string group;  // HDF5 path, "/snapshots/000003"
+  std::string group;           // HDF5 path, "/snapshots/000003"
+  bool has_ids = false;        // the group holds `ids` and `angular_velocities_rad_s`
+  double engine_time_s = 0.0;  // = time_s before format 4
 };
 
 struct WriterOptions {
@@ -192,8 +208,10 @@ struct WriterOptions {
 };
 
 // Writes one results file. Create() truncates; Open() appends to an existing file written by
-// this class (e.g. after resuming from a checkpoint). Every mutating call leaves the file in a
-// readable state after Flush(); the XDMF file is rewritten by Flush() and Close().
+// this class (e.g. after resuming from a checkpoint): of format 4, or of format 3, which it
+// upgrades to 4 in place; older formats are refused (FailedPrecondition). Every mutating call
+// leaves the file in a readable state after Flush(); the XDMF file is rewritten by Flush() and
+// Close().
 class ResultsWriter {
  public:
   static absl::StatusOr<std::unique_ptr<ResultsWriter>> Create(const std::string& h5_path,
@@ -212,7 +230,8 @@ class ResultsWriter {
 
   // Appends /snapshots/NNNNNN with NNNNNN = the number of snapshots already in the file, with
   // the vessel's and the bins' vertices in the snapshot's vessel poses when the file has them.
-  // InvalidArgument when the span sizes disagree (3N, N, N, 3N; 0 or one pose per part).
+  // InvalidArgument when the span sizes disagree (3N, N, N, 3N; 0 or one pose per part; ids
+  // 0 or N; angular velocities 0 or 3N, given with the ids).
   absl::Status AppendSnapshot(const SnapshotView& snapshot);
 
   // Replaces /measurements with these, in this order. InvalidArgument for an empty or repeated
@@ -222,8 +241,10 @@ class ResultsWriter {
   // empty or repeated name, or columns of different lengths.
   absl::Status WriteNamedSeries(const NamedSeries& series);
 
-  // Drops series rows and snapshots with time_s > time_s (resuming from a checkpoint).
-  absl::Status TruncateAfter(double time_s);
+  // Keeps the first `series_rows` series rows and the first `snapshots` snapshots (by index)
+  // and drops the rest: resuming from a checkpoint that had written that many. Counts, not
+  // times, because a snapshot's nominal time can precede the checkpoint it was written after.
+  absl::Status KeepFirst(int64_t series_rows, int32_t snapshots);
 
   // Flushes HDF5 buffers and rewrites the XDMF file.
   absl::Status Flush();
@@ -255,6 +276,7 @@ class ResultsWriter {
   absl::Status WriteBins(const std::vector<std::string>& names,
                          const std::vector<BinCylinder>& bins);
   absl::Status LoadLayout();
+  absl::Status UpgradeFromVersion3();
 
   std::string h5_path_;
   std::string xdmf_path_;
