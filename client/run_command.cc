@@ -102,10 +102,48 @@ struct RunArgs {
   std::string out = "blendsim-out";
   int threads = 0;
   std::string resume;
+  bool overwrite = false;
   bool quiet = false;
   bool check = false;
   bool no_probe = false;
 };
+
+// A run writes into an empty (or new) --out; into a non-empty one only to resume from a
+// checkpoint or, with --overwrite, after removing an earlier run's output: a directory holding
+// results.h5 or checkpoint.bin and only plain files (never a directory of other things).
+absl::Status PrepareOutputDirectory(const RunArgs& args) {
+  namespace fs = std::filesystem;
+  const fs::path out(args.out);
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return absl::OkStatus();
+  if (!fs::is_directory(out, ec)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("--out ", args.out, " exists and is not a directory"));
+  }
+  std::vector<fs::path> entries;
+  for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) entries.push_back(e.path());
+  if (ec) return absl::FailedPreconditionError(absl::StrCat("cannot list --out ", args.out));
+  if (entries.empty() || !args.resume.empty()) return absl::OkStatus();
+  if (!args.overwrite) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "--out ", args.out, " is not empty (", entries.size(),
+        " entries): pass --overwrite to replace an earlier run's output, --resume ",
+        (out / "checkpoint.bin").string(), " to continue a stopped run, or another --out"));
+  }
+  const bool earlier_run = fs::exists(out / "results.h5") || fs::exists(out / "checkpoint.bin");
+  for (const fs::path& p : entries) {
+    if (!earlier_run || !fs::is_regular_file(fs::symlink_status(p))) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "--overwrite: --out ", args.out, " does not hold only a blendsim run's output (",
+          earlier_run ? p.filename().string() + " is not a plain file"
+                      : "no results.h5 or "
+                        "checkpoint.bin",
+          "); choose an empty or new directory"));
+    }
+  }
+  for (const fs::path& p : entries) fs::remove(p, ec);
+  return absl::OkStatus();
+}
 
 // Seconds in the largest unit that keeps the number at least 2: s, min, h, days, years.
 std::string HumanDuration(double seconds) {
@@ -315,6 +353,7 @@ int Run(const RunArgs& args) {
     }
     return kExitOk;
   }
+  if (absl::Status ready = PrepareOutputDirectory(args); !ready.ok()) return ReportError(ready);
   runner::RunOptions options;
   options.out_dir = args.out;
   options.threads = args.threads;
@@ -369,6 +408,9 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   run->add_option("--threads,-j", args->threads, "Threads (0 = spec or all cores)")
       ->check(CLI::Range(0, 1024));
   run->add_option("--resume", args->resume, "Resume from this checkpoint file");
+  run->add_flag("--overwrite", args->overwrite,
+                "Replace an earlier run's output in --out (refused without it: a non-empty --out "
+                "is only written to with --resume)");
   run->add_flag("--quiet,-q", args->quiet, "No progress bar");
   run->add_flag("--check", args->check,
                 "Validate the spec, print particle counts, time step and cost with the wall "

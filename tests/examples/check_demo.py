@@ -13,7 +13,8 @@ import sys
 
 def main() -> int:
     blendsim, spec, out = sys.argv[1:4]
-    run = subprocess.run([blendsim, "run", spec, "--out", out, "--quiet"], capture_output=True,
+    run = subprocess.run([blendsim, "run", spec, "--out", out, "--quiet", "--overwrite"],
+                         capture_output=True,
                          text=True)
     print(run.stdout)
     if run.returncode != 0:

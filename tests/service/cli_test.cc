@@ -222,6 +222,48 @@ TEST_F(CliTest, RunWarningsArePrintedOnStderrByStatusWatchAndRun) {
   EXPECT_THAT(run.out, Not(HasSubstr("warning")));
 }
 
+// `run` writes only into an empty or new --out; a non-empty one needs --resume, or --overwrite
+// when it holds an earlier run's output (and nothing else); what is there stays otherwise.
+TEST_F(CliTest, RunRefusesANonEmptyOutUnlessToldToOverwriteAnEarlierRun) {
+  const auto dir = TestDir();
+  const auto spec = env_->WriteFile("drop.yaml", R"(
+materials:
+  - {name: grain, density_kg_m3: 1500, poisson_ratio: 0.25, shear_modulus_pa: 1.0e6,
+     self: {restitution: 0.5, static_friction: 0.5, rolling_friction: 0.1}}
+simulation:
+  duration_s: 0.01
+  particles: [{position_m: {z: 0.01}, radius_m: 0.002, material: grain}]
+)");
+  const std::string out = (dir / "out").string();
+  CommandResult first =
+      RunIn(dir, BLENDSIM_CLIENT_EXE, {"run", spec.string(), "--out", out, "-q"}, {});
+  ASSERT_EQ(first.code, 0) << first.err;
+  ASSERT_TRUE(std::filesystem::exists(dir / "out" / "results.h5"));
+
+  CommandResult again =
+      RunIn(dir, BLENDSIM_CLIENT_EXE, {"run", spec.string(), "--out", out, "-q"}, {});
+  EXPECT_EQ(again.code, 7) << again.err;  // kExitConflict
+  EXPECT_THAT(again.err, HasSubstr("is not empty"));
+  EXPECT_THAT(again.err, HasSubstr("--overwrite"));
+  EXPECT_THAT(again.err, HasSubstr("--resume"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "results.h5"));
+
+  CommandResult replaced = RunIn(dir, BLENDSIM_CLIENT_EXE,
+                                 {"run", spec.string(), "--out", out, "-q", "--overwrite"}, {});
+  EXPECT_EQ(replaced.code, 0) << replaced.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "results.h5"));
+
+  // A directory of other things is not replaced, with or without --overwrite.
+  std::filesystem::create_directories(dir / "mine");
+  std::ofstream(dir / "mine" / "notes.txt") << "keep me\n";
+  CommandResult foreign =
+      RunIn(dir, BLENDSIM_CLIENT_EXE,
+            {"run", spec.string(), "--out", (dir / "mine").string(), "-q", "--overwrite"}, {});
+  EXPECT_EQ(foreign.code, 7) << foreign.err;
+  EXPECT_THAT(foreign.err, HasSubstr("no results.h5 or checkpoint.bin"));
+  EXPECT_EQ(ReadFile(dir / "mine" / "notes.txt"), "keep me\n");
+}
+
 TEST_F(CliTest, WorkersListsTheWorkerThatRanTheJob) {
   CommandResult workers = Client({"workers"});
   ASSERT_EQ(workers.code, 0) << workers.err;
