@@ -12,6 +12,9 @@
 # with the walls at 0.1/0.05 it fell to 29.5 +- 9.3 and 31.4 +- 12 deg (the bed slips on the
 # mantle). With one measured angle and two frictions the tests cannot fix both; the result
 # says so (calibration.json "statements": which parameters trade off along a ridge).
+# Run to the end (bench/results/2026-12-18-example-calibration.md): converged after 6 trials,
+# particle-wall mu_s 0.13 giving 37.2 +- 3.4 deg (bias -2.0 %); the rolling friction is
+# reported as not identified.
 #   blendsim run --check examples/calibration-smcc.yaml   # cost of one trial and the budget
 #   blendsim submit examples/calibration-smcc.yaml        # then: blendsim status ID
 name: calibration-smcc
