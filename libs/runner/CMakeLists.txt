@@ -5,7 +5,7 @@ blendsim_library(blendsim_runner
           src/drum_test_kind.cc src/heap_test_kind.cc src/ft4_test_kind.cc
           src/tapped_density_kind.cc src/cylinder_bed.cc src/probe.cc
   PUBLIC_DEPS blendsim_proto blendsim_spec blendsim_results absl::status absl::statusor
-  PRIVATE_DEPS blendsim_dem blendsim_blend blendsim_bulk blendsim_results blendsim_figures
+  PRIVATE_DEPS blendsim_spec_engine blendsim_dem blendsim_blend blendsim_bulk blendsim_results blendsim_figures
                blendsim_common absl::strings absl::str_format)
 
 blendsim_test(runner_test LABELS integration

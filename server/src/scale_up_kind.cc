@@ -10,7 +10,7 @@
 #include "blendsim/figures/charts.h"
 #include "blendsim/qbd/validation.h"
 #include "blendsim/spec/study.h"
-#include "blendsim/spec/translate.h"
+#include "blendsim/spec/plan.h"
 #include "study_report.h"
 
 namespace blendsim::server {
@@ -106,7 +106,7 @@ VesselRuns Aggregate(const std::string& name, std::vector<const ChildResult*> ch
 }
 
 // Figure 10 for one vessel: content bars and the CU line against T_i.
-void AddContentCuFigure(const VesselRuns& v, const blend::EndPointTargets& targets,
+void AddContentCuFigure(const VesselRuns& v, const v1::EndPointTargets& targets,
                         const std::string& data_table, StudyFiles& files,
                         report::Section& section) {
   figures::BarChart chart;
@@ -132,8 +132,8 @@ void AddContentCuFigure(const VesselRuns& v, const blend::EndPointTargets& targe
   }
   chart.groups = {content};
   chart.right_lines = {cu};
-  chart.bands = {{targets.content_min_pct, targets.content_max_pct, "content target"}};
-  chart.right_bands = {{0, targets.cu_max_pct, "CU target"}};
+  chart.bands = {{targets.content_min_pct(), targets.content_max_pct(), "content target"}};
+  chart.right_bands = {{0, targets.cu_max_pct(), "CU target"}};
   AddFigure(files, section, figures::RenderBarChart(chart),
             {.id = absl::StrCat("fig10-", Slug(v.name)),
              .caption = absl::StrCat("Content and CU against T_i, as the study's Figure 10 (",
@@ -156,7 +156,7 @@ ParentOutcome ScaleUpKind::Finish(const v1::JobSpec& spec,
                                   const std::vector<ChildResult>& children) const {
   const v1::ScaleUpSpec& s = spec.scale_up();
   const int replicates = spec::ResolvedReplicates(s);
-  const blend::EndPointTargets targets = spec::ToEndPointTargets(s.base().blending().targets());
+  const v1::EndPointTargets targets = spec::ResolvedEndPointTargets(s.base().blending().targets());
   std::vector<VesselRuns> vessels;
   for (int v = 0; v < s.vessels_size(); ++v) {
     std::vector<const ChildResult*> runs;
@@ -174,8 +174,8 @@ ParentOutcome ScaleUpKind::Finish(const v1::JobSpec& spec,
       {"study kind", "scale-up comparison"},
       {"vessels", std::to_string(s.vessels_size())},
       {"replicates per vessel", std::to_string(replicates)},
-      {"targets", absl::StrFormat("content %g-%g %%, CU <= %g %%", targets.content_min_pct,
-                                  targets.content_max_pct, targets.cu_max_pct)}};
+      {"targets", absl::StrFormat("content %g-%g %%, CU <= %g %%", targets.content_min_pct(),
+                                  targets.content_max_pct(), targets.cu_max_pct())}};
 
   // ---- summary: T_i to target per vessel (Figure 11) ----
   report::Section summary;

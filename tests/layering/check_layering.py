@@ -122,7 +122,11 @@ LINKS = {
     "blendsim_spec_schema": ([], GRPC_L),
     "blendsim_spec": (["blendsim_proto", "blendsim_common", "blendsim_dem", "blendsim_blend",
                        "blendsim_qbd"], GRPC_L + SQLITE_L + HDF5_L),
-    "blendsim_runner": (["blendsim_proto", "blendsim_common", "blendsim_spec", "blendsim_dem",
+    # spec's engine-facing headers (translate.h, blend_plan.h): an INTERFACE target.
+    "blendsim_spec_engine": (["blendsim_spec", "blendsim_dem", "blendsim_blend"],
+                             GRPC_L + SQLITE_L + HDF5_L),
+    "blendsim_runner": (["blendsim_proto", "blendsim_common", "blendsim_spec",
+                         "blendsim_spec_engine", "blendsim_dem",
                          "blendsim_blend", "blendsim_bulk", "blendsim_results", "blendsim_figures"],
                         GRPC_L + SQLITE_L),
     "blendsim_service_proto": (["blendsim_proto"], []),
@@ -139,16 +143,9 @@ LINKS = {
 }
 # Compile settings every target links; not a dependency.
 SETTINGS = {"blendsim_warnings", "blendsim_flags"}
-# Reached through a PUBLIC link that CMake alone cannot remove: (target, name, first hop).
-SPEC_EXPOSES_DEM = (
-    "libs/spec's public headers translate.h and plan.h hold dem and blend types "
-    "(ToSimulationConfig, Plan::particles) and the server includes both, so blendsim_spec "
-    "links blendsim_dem and blendsim_blend PUBLIC; the fix is a spec library without them "
-    "(validation, limits, plans in proto terms) beside the translation")
-KNOWN = {
-    ("blendsim_server_lib", "blendsim_dem", "blendsim_spec"): SPEC_EXPOSES_DEM,
-    ("blendsim-server", "blendsim_dem", "blendsim_server_lib"): SPEC_EXPOSES_DEM,
-}
+# Reached through a PUBLIC link that CMake alone cannot remove: (target, name, first hop) ->
+# why. None today.
+KNOWN: dict = {}
 LINK_ONLY = re.compile(r"^\$<LINK_ONLY:(.+)>$")
 
 

@@ -22,7 +22,7 @@ add_dependencies(service_test blendsim-server blendsim-worker blendsim)
 
 blendsim_test(job_files_test LABELS service TIMEOUT 600
   SOURCES job_files_test.cc
-  DEPS blendsim_service_harness blendsim_results blendsim_spec blendsim_blend blendsim_dem
+  DEPS blendsim_service_harness blendsim_results blendsim_spec_engine blendsim_blend blendsim_dem
        blendsim_common)
 add_dependencies(job_files_test blendsim-server blendsim-worker blendsim)
 target_compile_definitions(job_files_test PRIVATE

@@ -12,6 +12,7 @@
 #include "blendsim/blend/filling.h"
 #include "blendsim/blend/vessel.h"
 #include "blendsim/common/status_macros.h"
+#include "blendsim/spec/blend_plan.h"
 #include "blendsim/spec/plan.h"
 #include "blendsim/spec/translate.h"
 

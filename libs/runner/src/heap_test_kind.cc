@@ -21,6 +21,7 @@
 #include "blendsim/bulk/scale_check.h"
 #include "blendsim/common/status_macros.h"
 #include "blendsim/spec/bulk_tests.h"
+#include "blendsim/spec/blend_plan.h"
 #include "blendsim/spec/plan.h"
 #include "blendsim/spec/translate.h"
 #include "cylinder_bed.h"

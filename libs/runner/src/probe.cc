@@ -12,6 +12,7 @@
 #include "blendsim/common/status_macros.h"
 #include "blendsim/dem/simulation.h"
 #include "blendsim/spec/bulk_tests.h"
+#include "blendsim/spec/blend_plan.h"
 #include "blendsim/spec/plan.h"
 #include "blendsim/spec/translate.h"
 

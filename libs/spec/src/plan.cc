@@ -12,6 +12,7 @@
 #include "blendsim/common/status_macros.h"
 #include "blendsim/dem/materials.h"
 #include "blendsim/dem/simulation.h"
+#include "blendsim/spec/blend_plan.h"
 #include "blendsim/spec/bulk_tests.h"
 #include "blendsim/spec/defaults.h"
 #include "blendsim/spec/spec_io.h"
@@ -138,6 +139,15 @@ absl::StatusOr<v1::RunReport> PlanJob(const v1::JobSpec& spec, const JobFiles& f
   const double dt = dem::AutomaticTimeStep(table, smallest, fraction);
   report.set_time_step_s(spec.engine().time_step_s() > 0 ? spec.engine().time_step_s() : dt);
   return report;
+}
+
+v1::EndPointTargets ResolvedEndPointTargets(const v1::EndPointTargets& targets) {
+  const blend::EndPointTargets resolved = ToEndPointTargets(targets);
+  v1::EndPointTargets out;
+  out.set_content_min_pct(resolved.content_min_pct);
+  out.set_content_max_pct(resolved.content_max_pct);
+  out.set_cu_max_pct(resolved.cu_max_pct);
+  return out;
 }
 
 double SaveIntervalS(const v1::JobSpec& spec) {

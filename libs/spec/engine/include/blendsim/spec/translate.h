@@ -1,4 +1,6 @@
-// JobSpec (proto) -> domain types of the DEM engine and the blending library. The spec is
+// JobSpec (proto) -> domain types of the DEM engine and the blending library. Engine-facing
+// (target blendsim_spec_engine, used by the runner): blendsim_spec's own headers hold proto
+// and plain types only, so the server, which links blendsim_spec, reaches no engine. The spec is
 // assumed to have passed ValidateJobSpec; what validation cannot see (STL contents, engine-level
 // consistency) comes back as a Status with the field path.
 #ifndef BLENDSIM_SPEC_TRANSLATE_H_
