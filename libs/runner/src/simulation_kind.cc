@@ -33,8 +33,12 @@ class SimulationKind : public JobKind {
     const double save = run.SaveInterval();
     const int saves = static_cast<int>(std::floor(duration / save + 1e-9));
     dem::Simulation& sim = run.sim();
-    // A resumed run redoes the save it was heading for (checkpoints precede a save's output).
-    const int next = std::max(1, static_cast<int>(std::ceil(sim.time_s() / save - 1e-6)));
+    // A resumed run redoes the save it was heading for (checkpoints precede a save's output):
+    // AdvanceTo(i save) ends at the first step at or after i save, less than a step past it, so
+    // a checkpoint on the way to save i or at its end lies in [(i - 1) save + dt, i save + dt).
+    const double dt = sim.time_step_s();
+    const int next =
+        std::max(1, static_cast<int>(std::floor((sim.time_s() - dt) / save + 1e-6)) + 1);
     if (sim.time_s() == 0) BLENDSIM_RETURN_IF_ERROR(run.MaybeSnapshot());
     for (int i = next; i <= saves; ++i) {
       BLENDSIM_RETURN_IF_ERROR(run.AdvanceTo(i * save));

@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "blendsim/common/version.h"
 #include "blendsim/results/results_file.h"
@@ -59,6 +61,11 @@ RunOptions Options(const fs::path& out_dir, std::optional<fs::path> resume = std
   options.out_dir = out_dir;
   options.resume_checkpoint = std::move(resume);
   return options;
+}
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 v1::JobSpec Parse(const std::string& yaml) {
@@ -201,6 +208,63 @@ simulation:
   }
   EXPECT_EQ(rows, 3);  // one per save interval
   EXPECT_TRUE(long_number);
+}
+
+// A run stopped under the previous walls.csv layout (11 columns, no angular impulse) and
+// resumed under this one keeps one header: its old rows get the three columns, empty.
+TEST(RunJob, AResumedRunUpgradesAWallsCsvOfThePreviousLayout) {
+  const auto dir = TempDir("walls_upgrade");
+  v1::JobSpec spec = Parse(std::string(kSoftMaterials) + R"(
+engine: {threads: 1}
+output: {save_interval_s: 0.01}
+simulation:
+  duration_s: 0.08
+  particles:
+    - {position_m: {z: 0.0021}, radius_m: 0.002, material: api}
+  walls: [{name: floor, material: steel, plane: {normal: {z: 1}}}]
+)");
+  StopAfterPolls stopper(3);
+  auto stopped = RunJob(spec, Options(dir), stopper);
+  ASSERT_EQ(stopped.status().code(), absl::StatusCode::kCancelled) << stopped.status();
+  std::vector<std::string> old_rows;
+  {
+    std::ifstream in(dir / "walls.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    while (std::getline(in, line)) {
+      const std::vector<std::string> cells = absl::StrSplit(line, ',');
+      ASSERT_EQ(cells.size(), 14u);
+      old_rows.push_back(absl::StrJoin(cells.begin(), cells.begin() + 11, ","));
+    }
+  }
+  ASSERT_GE(old_rows.size(), 1u);
+  ASSERT_LT(old_rows.size(), 8u);
+  {
+    std::ofstream out(dir / "walls.csv");  // as the previous layout wrote it
+    out << "time_s,wall,fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,impulse_x_n_s,impulse_y_n_s,"
+           "impulse_z_n_s\n";
+    for (const std::string& row : old_rows) out << row << "\n";
+  }
+  StopAfterPolls never(-1);
+  auto resumed = RunJob(spec, Options(dir, dir / "checkpoint.bin"), never);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  const std::string text = ReadText(dir / "walls.csv");
+  std::istringstream in(text);
+  std::string header, line;
+  ASSERT_TRUE(std::getline(in, header));
+  EXPECT_TRUE(absl::EndsWith(header, ",angular_impulse_z_n_m_s")) << header;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = absl::StrSplit(line, ',');
+    ASSERT_EQ(cells.size(), 14u) << line;
+    if (rows < old_rows.size()) {
+      EXPECT_EQ(line, old_rows[rows] + ",,,");
+    } else {
+      EXPECT_FALSE(cells[13].empty()) << line;
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 8u) << old_rows.size() << " old rows\n" << text;  // one per save, none twice
 }
 
 // A simulation job's mesh walls are its results file's vessel, posed at every snapshot: a

@@ -148,8 +148,8 @@ struct SeriesRow {
 // material_index and ids size N. ids and angular_velocities_rad_s may be empty (not stored).
 // vessel_poses: empty (every part at rest) or one pose per vessel part, in a file with a
 // vessel. time_s is the snapshot's nominal time (the k-th snapshot interval, the time of the
-// series row it belongs to); engine_time_s the engine's time of the state, within a time step
-// of it (unset: equal to time_s).
+// series row it belongs to); engine_time_s the engine's time of the state, less than a time
+// step after it (unset: equal to time_s).
 struct SnapshotView {
   double time_s = 0.0;
   std::span<const double> positions_m;
