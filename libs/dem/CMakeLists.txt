@@ -4,11 +4,13 @@ blendsim_library(blendsim_dem
   SOURCES
     src/checkpoint.cc
     src/chunk_plan.cc
+    src/force_pass.cc
     src/contact/hertz_mindlin.cc
     src/contact/hertz_mindlin_jkr.cc
     src/contact/registry.cc
     src/materials.cc
     src/neighbor.cc
+    src/physical_state.cc
     src/rebuild.cc
     src/simulation.cc
     src/stl.cc

@@ -96,28 +96,28 @@ absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
   Writer w(out);
   out.write(kMagic, 8);
   w.Pod(kVersion);
-  w.Pod(s.fingerprint);
-  w.Pod(s.step);
-  w.Pod(s.particle_steps);
-  w.Pod(s.rebuilds);
-  w.Pod(s.lost);
-  w.Pod(s.next_id);
-  w.Pod(s.dt);
-  w.Pod(s.range);
-  w.Pod(s.wall_skin);
-  const uint8_t pending = s.need_rebuild ? 1 : 0;
+  w.Pod(s.config.fingerprint);
+  w.Pod(s.state.step);
+  w.Pod(s.counters.particle_steps);
+  w.Pod(s.counters.rebuilds);
+  w.Pod(s.counters.lost);
+  w.Pod(s.state.next_id);
+  w.Pod(s.config.dt);
+  w.Pod(s.lists.range);
+  w.Pod(s.lists.wall_skin);
+  const uint8_t pending = s.lists.need_rebuild ? 1 : 0;
   w.Pod(pending);
-  ParticleStoreAccess::ForEachArray(const_cast<ParticleStore&>(s.store),
+  ParticleStoreAccess::ForEachArray(const_cast<ParticleStore&>(s.state.store),
                                     [&](const auto& v) { w.Vector(v); });
-  w.Vector(s.x0);
-  w.Vector(s.y0);
-  w.Vector(s.z0);
-  w.Vector(s.nbr_offsets);
-  w.Vector(s.nbr);
-  w.Vector(s.nbr_state);
-  w.Vector(s.wall_offsets);
-  w.Vector(s.wall_cand);
-  w.Vector(s.wall_state);
+  w.Vector(s.lists.x0);
+  w.Vector(s.lists.y0);
+  w.Vector(s.lists.z0);
+  w.Vector(s.lists.nbr_offsets);
+  w.Vector(s.lists.nbr);
+  w.Vector(s.lists.nbr_state);
+  w.Vector(s.lists.wall_offsets);
+  w.Vector(s.lists.wall_cand);
+  w.Vector(s.lists.wall_state);
   w.Pod(static_cast<uint32_t>(s.walls.size()));
   for (const auto& wall : s.walls) {
     WriteMotion(w, wall.motion);
@@ -127,7 +127,7 @@ absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
     w.Pod(wall.region_radius);
     w.Pod(wall.load);
   }
-  w.Vector(s.plan.part);
+  w.Vector(s.schedule.plan.part);
   out.write("END!", 4);
   if (!w.ok()) return absl::DataLossError("checkpoint: write failed");
   return absl::OkStatus();
@@ -153,7 +153,7 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
                                                    " to ", kVersion, ")"));
   }
   if (!r.Pod(fingerprint)) return corrupt("header");
-  if (fingerprint != s.fingerprint) {
+  if (fingerprint != s.config.fingerprint) {
     return absl::FailedPreconditionError(
         "checkpoint: was written by a simulation with different materials, walls, time step, "
         "skin or gravity");
@@ -219,29 +219,29 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
   in.read(end, 4);
   if (!in || std::memcmp(end, "END!", 4) != 0) return corrupt("end marker");
 
-  s.store = std::move(store);
-  s.step = step;
-  s.particle_steps = psteps;
-  s.rebuilds = rebuilds;
-  s.lost = lost;
-  s.next_id = next_id;
-  s.range = range;
-  s.wall_skin = wall_skin;
-  s.x0 = std::move(x0);
-  s.y0 = std::move(y0);
-  s.z0 = std::move(z0);
-  s.nbr_offsets = std::move(nbr_offsets);
-  s.nbr = std::move(nbr);
-  s.nbr_state = std::move(nbr_state);
-  s.wall_offsets = std::move(wall_offsets);
-  s.wall_cand = std::move(wall_cand);
-  s.wall_state = std::move(wall_state);
+  s.state.store = std::move(store);
+  s.state.step = step;
+  s.counters.particle_steps = psteps;
+  s.counters.rebuilds = rebuilds;
+  s.counters.lost = lost;
+  s.state.next_id = next_id;
+  s.lists.range = range;
+  s.lists.wall_skin = wall_skin;
+  s.lists.x0 = std::move(x0);
+  s.lists.y0 = std::move(y0);
+  s.lists.z0 = std::move(z0);
+  s.lists.nbr_offsets = std::move(nbr_offsets);
+  s.lists.nbr = std::move(nbr);
+  s.lists.nbr_state = std::move(nbr_state);
+  s.lists.wall_offsets = std::move(wall_offsets);
+  s.lists.wall_cand = std::move(wall_cand);
+  s.lists.wall_state = std::move(wall_state);
   s.walls = std::move(walls);
   s.UpdateWallPoses();
   s.FillHot();
-  s.store_stale = false;
+  s.state.store_stale = false;
   s.Partition(&part);
-  s.need_rebuild = pending != 0;
+  s.lists.need_rebuild = pending != 0;
   return absl::OkStatus();
 }
 

@@ -8,6 +8,7 @@
 #define BLENDSIM_DEM_SRC_CHUNK_QUEUE_H_
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <thread>
@@ -56,6 +57,8 @@ class ChunkQueue {
     return m + moved_before_;
   }
 
+  std::size_t memory_bytes() const { return std::size_t(capacity_) * sizeof(Home); }
+
  private:
   // [low 32 bits, high 32 bits): the chunks of a home not yet taken.
   struct alignas(64) Home {
@@ -99,6 +102,8 @@ class ChunkDone {
   bool Done(int c, uint64_t pass) const {
     return flags_[c].pass.load(std::memory_order_acquire) == pass;
   }
+
+  std::size_t memory_bytes() const { return std::size_t(size_) * sizeof(Flag); }
 
  private:
   struct alignas(64) Flag {  // a line each: a reader polling one flag does not slow a writer

@@ -40,6 +40,14 @@ struct WallRuntime {
   WallLoad load;
 };
 
+// The pose's rotation (body to world) as a Mat3.
+inline Mat3 PoseRotation(const WallPose& p) {
+  Mat3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.m[i][j] = p.rotation[i][j];
+  return r;
+}
+
 struct WallCandidate {
   uint32_t wall = 0;
   uint32_t feature = 0;  // triangle index for meshes, 0 otherwise

@@ -93,12 +93,27 @@ struct SimulationConfig {
 
 struct SimulationStats {
   int64_t neighbor_rebuilds = 0;
-  int64_t pair_candidates = 0;   // entries of the Verlet list (each pair once)
-  int64_t wall_candidates = 0;   // particle-wall feature entries
-  int64_t pair_contacts = 0;     // touching pairs at the last step
-  int64_t wall_contacts = 0;     // particle-wall contacts at the last step
-  int64_t lost_particles = 0;    // removed for leaving the domain box
-  std::size_t memory_bytes = 0;  // heap held by particle arrays, lists and buffers
+  int64_t pair_candidates = 0;  // entries of the Verlet list (each pair once)
+  int64_t wall_candidates = 0;  // particle-wall feature entries
+  int64_t pair_contacts = 0;    // touching pairs at the last step
+  int64_t wall_contacts = 0;    // particle-wall contacts at the last step
+  int64_t lost_particles = 0;   // removed for leaving the domain box
+  // Heap held by each part of the engine [bytes], grouped by lifetime; memory_bytes is their
+  // sum.
+  struct MemoryReport {
+    std::size_t config = 0;     // materials and the coefficient table (fixed at creation)
+    std::size_t particles = 0;  // particle arrays, packed rows and force rows (with ghost rows)
+    std::size_t walls = 0;      // wall meshes and their grids
+    std::size_t lists = 0;      // pair and wall-candidate lists with their contact history
+    std::size_t schedule = 0;   // chunk plan, dependencies and queues
+    std::size_t scratch = 0;    // rebuild and force-loop buffers (no state)
+    std::size_t counters = 0;   // per-thread timers and warnings
+    std::size_t total() const {
+      return config + particles + walls + lists + schedule + scratch + counters;
+    }
+  };
+  MemoryReport memory;
+  std::size_t memory_bytes = 0;  // memory.total(): heap held by arrays, lists and buffers
   // Chunk c of the force loop and the kicks is particles [chunk_ranges[c],
   // chunk_ranges[c + 1]) (indices of particles()), balanced at each rebuild by a cost model
   // that counts touching contacts. One chunk on one thread; the threads share the chunks out
@@ -122,6 +137,8 @@ struct SimulationStats {
   // gives the same bits.
   std::string batch_kernel;
 };
+
+class SimulationInternals;
 
 class Simulation {
  public:
@@ -192,6 +209,7 @@ class Simulation {
   class Impl;
 
  private:
+  friend class SimulationInternals;  // engine internals (src/), not part of the API
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(SimulationConfig config, bool place);
   explicit Simulation(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
