@@ -6,6 +6,7 @@ blendsim_library(blendsim_qbd
   SOURCES
     src/blocks.cc
     src/box_cox.cc
+    src/categorical.cc
     src/design.cc
     src/design_evaluation.cc
     src/design_space.cc
@@ -31,6 +32,7 @@ blendsim_test(qbd_test LABELS unit
   SOURCES
     tests/blocks_test.cc
     tests/box_cox_test.cc
+    tests/categorical_test.cc
     tests/design_evaluation_test.cc
     tests/design_space_test.cc
     tests/design_test.cc

@@ -443,6 +443,117 @@ qbd_cli_test(schema_prints_the_study_fields_the_reader_accepts LABEL integration
   EXPECT "^[{]\"[$]schema\":\"https://json-schema[.]org/draft/2020-12/schema\""
          "\"additionalProperties\":false"
          "\"components\":[{][^{]*\"type\":\"array\",\"items\":[{]\"type\":\"object\""
-         "\"upper\":[{]\"description\":\"upper bound, fraction in [(]lower, 1. [(]default 1[)]\",\"type\":\"number\"[}]"
+         "\"upper\":[{]\"description\":\"upper bound, fraction in [(]lower, 1. [(]default 1[)]\",\"type\":\"number\",\"exclusiveMinimum\":0,\"maximum\":1[}]"
          "\"range\":[{]\"description\":\"[^\"]*\",\"type\":\"array\",\"items\":[{]\"type\":\"number\"[}],\"minItems\":2,\"maxItems\":2"
          "\"required\":.\"data\".")
+
+# Constrained mixtures and their figures (docs/qbd.md "Mixture designs", "Figures"). The flare's
+# six face centroids and its acceptance 0.2902 of the L-simplex are derived in
+# ../tests/mixture_design_test.cc; the actual-component equation of the shifted yarn data is the
+# hand expansion of Cornell's model with x1' = (x1 - 0.1) / 0.9.
+qbd_cli_test(design_extreme_vertices_flare_face_centroids
+  ARGS qbd design --type extreme-vertices ${QBD_FLARE} --component binder:0.03:0.08
+       --face-centroids
+  EXPECT "extreme-vertices design: 14 runs, 4 components [(]8 vertices, 6 face centroids[)]"
+         "\n9 +face +9 +0[.]4 +0[.]2725 +0[.]2725 +0[.]055 "
+         "\n13 +face +13 +0[.]5 +0[.]235 +0[.]235 +0[.]03 ")
+qbd_cli_test(design_face_centroids_need_four_components RC 3
+  ARGS qbd design --type extreme-vertices --component a:0.1:0.6 --component b:0.1:0.6
+       --component c:0.1:0.6 --face-centroids
+  EXPECT "face centroids of dimension 2[.][.]2 need at least 4 components, got 3")
+qbd_cli_test(design_extreme_vertices_evaluate_samples_the_constrained_region
+  ARGS qbd design --type extreme-vertices ${QBD_FLARE} --component binder:0.03:0.08
+       --edge-centroids --face-centroids --centroid --evaluate --seed 1
+  EXPECT "region: the constrained mixture region [(]the implied bounds above, sum = 1[)], sampled uniformly: 20000 draws [(]seed 1[)] by rejection from the L-simplex [(]acceptance 29[.][0-9] %[)]"
+         "27 runs, 10 terms, 17 residual df")
+qbd_cli_test(fit_mixture_equation_in_actual_components LABEL integration
+  ARGS qbd fit ${QBD_FIT_DATA}/yarn_elongation_shifted.csv --component polyethylene:0.1:1
+       --component polystyrene --component polypropylene --response elongation --model quadratic
+  EXPECT "Equation in actual component fractions"
+         "elongation = 11[.]7000 polyethylene [+] 6[.]7988 polystyrene [+] 15[.]5148 polypropylene [+] 23[.]4568 polyethylene[*]polystyrene [+] 14[.]0741 polyethylene[*]polypropylene - 11[.]8519 polystyrene[*]polypropylene")
+qbd_cli_test(fit_mixture_ternary_contour LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/yarn_elongation.yaml
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/yarn_ternary.png
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/yarn_ternary.png
+  EXPECT "figure: [^\n]*yarn_ternary[.]png"
+         "over the ternary plane of polyethylene [(]bottom left[)], polystyrene [(]bottom right[)] and polypropylene [(]top[)]"
+         "contours every 1 from 10 to 17[.] Axes: the component fractions" "the 15 design runs")
+qbd_cli_test(fit_blocked_contour_of_the_average_block LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/filtration_two_blocks.yaml
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/filtration_contour.png
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/filtration_contour.png
+  EXPECT "figure: [^\n]*filtration_contour[.]png" "average block [(]block effects 0[)]")
+
+# Categorical factors (docs/qbd.md "Categorical factors"). Montgomery's battery life (Example 5.1,
+# tests/data/battery_life.csv): both factors categorical give Table 5.5 (materials 10683.72 on
+# 2 df, temperature 39118.72 on 2, interaction 9613.78 on 4, error 18230.75 on 27); temperature
+# numeric with a square gives per material the quadratic through its published cell means
+# (M1: 134.75, 57.25, 57.50 at 15, 70, 125 F: 57.25 - 38.625 x2 + 38.875 x2^2).
+qbd_cli_test(fit_categorical_battery_life_montgomery_table_5_5
+  ARGS qbd fit ${QBD_FIT_DATA}/battery_life.csv --factor material=M1,M2,M3
+       --factor temperature_f=15,70,125 --response life_h --model x1,x2,x1x2 --digits 2
+  EXPECT "\nx1 +10683[.]72 +2 +5341[.]86 +7[.]91 +0[.]0020\n" "\nx2 +39118[.]72 +2 "
+         "\nx1x2 +9613[.]78 +4 +2403[.]44 +3[.]56 +0[.]0186\n" "\nResidual +18230[.]75 +27 "
+         "\nCor Total +77646[.]97 +35" "\nx1x2\\[M1\\]\\[15\\] ")
+qbd_cli_test(fit_categorical_equation_per_level_and_level_predictions
+  ARGS qbd fit --study ${QBD_FIT_DATA}/battery_life.yaml --digits 3 --predict M3,70
+       --predict material=M2,temperature_f=125
+  EXPECT "\nx1\\[M1\\] +-50[.]333 " "\nx1x2\\^2\\[M2\\] "
+         "at material = M1:\n  coded:  life_h = 57[.]250 - 38[.]625 x2 [+] 38[.]875 x2\\^2\n"
+         "at material = M3:\n  coded:  life_h = 145[.]750 - 29[.]250 x2 - 31[.]000 x2\\^2\n"
+         "\nx1 +16552[.]667 +2 " "\nM3,70 +145[.]750 " "\nmaterial=M2,temperature_f=125 +49[.]500 ")
+qbd_cli_test(fit_categorical_unknown_level_names_the_levels RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/battery_life.yaml --predict M4,70
+  EXPECT "--predict: level 'M4' of material is not one of M1, M2, M3")
+qbd_cli_test(fit_categorical_square_is_refused_by_name RC 3
+  ARGS qbd fit ${QBD_FIT_DATA}/battery_life.csv --factor material=M1,M2,M3
+       --factor temperature_f:15:125 --response life_h --model x1,x2,x1^2
+  EXPECT "model term 'x1\\^2': x1 [(]material[)] is categorical [(]levels M1, M2, M3[)]; a categorical factor has no square")
+qbd_cli_test(fit_categorical_refuses_stepwise_naming_the_factor RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/battery_life.yaml --stepwise backward
+  EXPECT "--stepwise [^\n]*: factors\\[0\\] [(]material[)] is categorical")
+# Maximising life over 60..160 h: each material's best temperature; M2 at 15 F predicts its cell
+# mean 155.75, d = (155.75 - 60) / 100 = 0.9575.
+qbd_cli_test(optimize_categorical_best_level_and_per_level_rows
+  ARGS qbd optimize --study ${QBD_FIT_DATA}/battery_life.yaml
+  EXPECT "at each of 3 level combinations" "\nmaterial = M2 +15[.]000 +155[.]750 +0[.]9575 +yes\n"
+         "\nmaterial = M1 +15[.]000 +134[.]750 " "best levels: material = M2")
+qbd_cli_test(desirability_categorical_at_a_level
+  ARGS qbd desirability --study ${QBD_FIT_DATA}/battery_life.yaml --at material=M1,temperature=70
+  EXPECT "Desirability at temperature_f = 70, material = M1" "life_h +maximize +60 +160 +57[.]2500 +0[.]0000")
+# Every term of tests/data/two_blenders.yaml interacts with the blender, so blender B's map is
+# the map of the quadratic fitted to B's runs alone (two_blenders_b.csv, no categorical factor).
+qbd_cli_test(space_categorical_fixed_level_is_the_level_fitted_alone
+  ARGS qbd space --study ${QBD_FIT_DATA}/two_blenders.yaml --grid 11 --fix blender=B
+  EXPECT "at blender = B [(]mean bound[)]" "design space area fraction: 0[.]5620\n")
+qbd_cli_test(space_of_blender_b_runs_alone
+  ARGS qbd space ${QBD_FIT_DATA}/two_blenders_b.csv --factor fill_pct:20:60
+       --factor speed_rpm:15:25 --response y:quadratic:44:52 --grid 11
+  EXPECT "design space area fraction: 0[.]5620\n")
+qbd_cli_test(space_categorical_maps_every_level_json
+  ARGS qbd space --study ${QBD_FIT_DATA}/two_blenders.yaml --grid 11 --json
+  EXPECT "\"maps\":.[{]\"levels\":\"blender = A\"" "[{]\"levels\":\"blender = B\"")
+qbd_cli_test(par_refuses_a_categorical_factor RC 3
+  ARGS qbd par --study ${QBD_FIT_DATA}/two_blenders.yaml
+  EXPECT "factors\\[2\\] [(]blender[)] is categorical; this takes numeric factors only")
+
+# The study file's value ranges: the schema validates every study file of the repository, and
+# each kind of range the reader refuses (naming the field path and the range) it refuses too.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME qbd.cli.study_schema_ranges_and_example_files
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_study_schema.py
+                 $<TARGET_FILE:blendsim-qbd> ${PROJECT_SOURCE_DIR})
+set_tests_properties(qbd.cli.study_schema_ranges_and_example_files PROPERTIES LABELS unit
+                     TIMEOUT 120)
+qbd_cli_test(fit_mixture_ternary_slice_of_four_components LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/four_components_speed.yaml --axes 1,2,4
+       --at 0.25,0.25,0.3,0.2,20 --plot ${CMAKE_CURRENT_BINARY_DIR}/four_components_slice.png
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/four_components_slice.png
+  EXPECT "ternary plane of a [(]bottom left[)], b [(]bottom right[)] and d [(]top[)]"
+         "A slice: c = 0[.]3 [(]x'3 = 0[.]3[)] held, the plotted three sharing 0[.]7"
+         "Process factors at speed = 20" "2 runs have none of the three components"
+         "the 28 design runs")
+qbd_cli_test(fit_mixture_ternary_axes_must_differ LABEL integration RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/four_components_speed.yaml --axes 1,2,2
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/four_components_slice.png
+  EXPECT "--axes '1,2,2': three different components")

@@ -7,7 +7,8 @@ add_library(blendsim_qbd_plot STATIC
   src/figure_text.cc
   src/model_plots.cc
   src/plot.cc
-  src/plot_plane.cc)
+  src/plot_plane.cc
+  src/ternary_plots.cc)
 target_include_directories(blendsim_qbd_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(blendsim_qbd_plot
   PUBLIC blendsim_qbd absl::status absl::statusor

@@ -371,4 +371,25 @@ Prediction PredictBlocked(const BlockedFit& fit, const Eigen::VectorXd& coded_po
   return p;
 }
 
+ResponseSurfaceFit AverageBlockSurface(const BlockedFit& fit, double confidence) {
+  const Eigen::Index p = static_cast<Eigen::Index>(fit.terms.size());
+  ResponseSurfaceFit s;
+  s.num_factors = fit.terms.empty() ? 0 : static_cast<int>(fit.terms[0].powers.size());
+  s.terms = fit.terms;
+  s.confidence = confidence;
+  s.coefficients = fit.coefficients;
+  s.ols.num_observations = fit.ols.num_observations;
+  s.ols.num_parameters = static_cast<int>(p);
+  s.ols.coefficients = fit.ols.coefficients.head(p);
+  s.ols.standard_errors = fit.ols.standard_errors.head(p);
+  s.ols.unscaled_covariance = fit.ols.unscaled_covariance.topLeftCorner(p, p);
+  s.ols.residual_ss = fit.ols.residual_ss;
+  s.ols.residual_df = fit.ols.residual_df;
+  s.ols.residual_ms = fit.ols.residual_ms;
+  s.ols.residual_sd = fit.ols.residual_sd;
+  s.mean = fit.mean;
+  s.std_dev = fit.std_dev;
+  return s;
+}
+
 }  // namespace blendsim::qbd

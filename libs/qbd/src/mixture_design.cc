@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "blendsim/common/status_macros.h"
 #include "blendsim/qbd/design.h"
+#include "blendsim/qbd/random.h"
 #include "blendsim/qbd/regression.h"
 
 namespace blendsim::qbd {
@@ -247,6 +248,8 @@ const char* MixturePointTypeName(MixturePointType type) {
       return "check";
     case MixturePointType::kEdgeCentroid:
       return "edge";
+    case MixturePointType::kFaceCentroid:
+      return "face";
   }
   return "?";
 }
@@ -303,8 +306,17 @@ absl::StatusOr<MixtureDesign> SimplexCentroid(const MixtureOptions& options) {
   return Build(std::move(blends), options, pc);
 }
 
-absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options, bool edge_centroids) {
+absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options, bool edge_centroids,
+                                              int max_face_dimension) {
   BLENDSIM_RETURN_IF_ERROR(ValidateMixtureOptions(options));
+  const int num_components = static_cast<int>(options.components.size());
+  if (max_face_dimension > 1 && max_face_dimension > num_components - 2) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "face centroids of dimension 2..", max_face_dimension, " need at least ",
+        max_face_dimension + 2, " components, got ", num_components,
+        " (the faces of a mixture region of q components have dimension <= q - 2 below the "
+        "region itself; its centroid is --centroid)"));
+  }
   if (options.axial_check_points) {
     return absl::InvalidArgumentError(
         "check blends are defined on a simplex; extreme vertices take edge centroids and the "
@@ -343,20 +355,20 @@ absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options, boo
     blends.types.push_back(type);
   };
   for (const Eigen::VectorXd& v : vertices) add(v, MixturePointType::kVertex);
-  if (edge_centroids) {
-    // Bit 2j: x_j at its lower bound, bit 2j + 1: at its upper bound. The bounds of different
-    // components are independent of each other and of sum x = 1, so the points meeting q - 2
-    // of them form a face of dimension <= 1: two vertices sharing q - 2 active bounds are the
-    // two ends of an edge, whatever the degeneracy.
-    std::vector<uint32_t> active;
-    for (const Eigen::VectorXd& v : vertices) {
-      uint32_t bits = 0;
-      for (int j = 0; j < q; ++j) {
-        if (std::abs(v(j) - pc.lower[j]) < kTolerance) bits |= 1u << (2 * j);
-        if (std::abs(v(j) - pc.upper[j]) < kTolerance) bits |= 1u << (2 * j + 1);
-      }
-      active.push_back(bits);
+  // Bit 2j: x_j at its lower bound, bit 2j + 1: at its upper bound.
+  std::vector<uint32_t> active;
+  for (const Eigen::VectorXd& v : vertices) {
+    uint32_t bits = 0;
+    for (int j = 0; j < q; ++j) {
+      if (std::abs(v(j) - pc.lower[j]) < kTolerance) bits |= 1u << (2 * j);
+      if (std::abs(v(j) - pc.upper[j]) < kTolerance) bits |= 1u << (2 * j + 1);
     }
+    active.push_back(bits);
+  }
+  if (edge_centroids) {
+    // The bounds of different components are independent of each other and of sum x = 1, so
+    // the points meeting q - 2 of them form a face of dimension <= 1: two vertices sharing
+    // q - 2 active bounds are the two ends of an edge, whatever the degeneracy.
     for (size_t a = 0; a < vertices.size(); ++a) {
       for (size_t b = a + 1; b < vertices.size(); ++b) {
         if (std::popcount(active[a] & active[b]) >= q - 2) {
@@ -364,6 +376,41 @@ absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options, boo
         }
       }
     }
+  }
+  // Faces of dimension d: q - 1 - d components at a bound each; the face is the hull of the
+  // vertices with those bounds active, when its affine span has dimension d.
+  std::vector<std::vector<size_t>> faces_seen;
+  for (int d = 2; d <= max_face_dimension; ++d) {
+    const int fixed = q - 1 - d;
+    std::vector<int> mask(q, 0);
+    std::fill(mask.begin(), mask.begin() + fixed, 1);
+    do {
+      std::vector<int> chosen;
+      for (int j = 0; j < q; ++j) {
+        if (mask[j]) chosen.push_back(j);
+      }
+      for (uint32_t side = 0; side < (1u << fixed); ++side) {
+        uint32_t bounds = 0;
+        for (int k = 0; k < fixed; ++k) bounds |= 1u << (2 * chosen[k] + ((side >> k) & 1));
+        std::vector<size_t> members;
+        for (size_t v = 0; v < vertices.size(); ++v) {
+          if ((active[v] & bounds) == bounds) members.push_back(v);
+        }
+        if (static_cast<int>(members.size()) < d + 1) continue;
+        Eigen::MatrixXd span(q, members.size() - 1);
+        for (size_t m = 1; m < members.size(); ++m) {
+          span.col(m - 1) = vertices[members[m]] - vertices[members[0]];
+        }
+        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(span);
+        qr.setThreshold(1e-9);
+        if (qr.rank() != d) continue;
+        if (std::find(faces_seen.begin(), faces_seen.end(), members) != faces_seen.end()) continue;
+        faces_seen.push_back(members);
+        Eigen::VectorXd centroid = Eigen::VectorXd::Zero(q);
+        for (size_t v : members) centroid += vertices[v];
+        add(centroid / static_cast<double>(members.size()), MixturePointType::kFaceCentroid);
+      }
+    } while (std::prev_permutation(mask.begin(), mask.end()));
   }
   if (options.add_centroid) {
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(q);
@@ -669,6 +716,217 @@ absl::StatusOr<MixtureRegion> MixtureEvaluationRegion(const std::vector<Term>& t
       region.moments(a, b) = v;
     }
   }
+  return region;
+}
+
+namespace {
+
+// Sort key of ScheffeModel's order: process part (order, then z1 before z2), component order,
+// then components lexicographic with x1 first.
+bool MonomialBefore(const Term& a, const Term& b, int q) {
+  const auto process_order = [q](const Term& t) {
+    return std::accumulate(t.powers.begin() + q, t.powers.end(), 0);
+  };
+  if (process_order(a) != process_order(b)) return process_order(a) < process_order(b);
+  const std::vector<int> pa(a.powers.begin() + q, a.powers.end());
+  const std::vector<int> pb(b.powers.begin() + q, b.powers.end());
+  if (pa != pb) return pa > pb;
+  if (ComponentOrder(a, q) != ComponentOrder(b, q))
+    return ComponentOrder(a, q) < ComponentOrder(b, q);
+  return a.powers > b.powers;
+}
+
+double Binomial(int n, int k) {
+  double c = 1;
+  for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
+  return c;
+}
+
+}  // namespace
+
+std::vector<MixtureMonomial> ActualComponentEquation(const std::vector<Term>& terms,
+                                                     const Eigen::VectorXd& coefficients,
+                                                     int num_components, const PseudoComponents& pc,
+                                                     double total) {
+  const int q = num_components;
+  std::map<std::vector<int>, double> sum;
+  for (size_t t = 0; t < terms.size(); ++t) {
+    // prod_i ((x_i - L_i) / R)^p_i = prod_i sum_k C(p_i, k) x_i^k (-L_i)^(p_i - k) / R^p_i.
+    std::map<std::vector<int>, double> expansion = {{terms[t].powers, coefficients(t)}};
+    for (int i = 0; i < q; ++i) {
+      const int p = terms[t].powers[i];
+      if (p == 0) continue;
+      std::map<std::vector<int>, double> next;
+      for (const auto& [powers, c] : expansion) {
+        for (int k = 0; k <= p; ++k) {
+          std::vector<int> m = powers;
+          m[i] = k;
+          next[m] += c * Binomial(p, k) * std::pow(-pc.lower[i], p - k) / std::pow(pc.range, p);
+        }
+      }
+      expansion = std::move(next);
+    }
+    for (const auto& [powers, c] : expansion) sum[powers] += c;
+  }
+  // Re-homogenise: c g (no component) = c g sum_j x_j.
+  std::map<std::vector<int>, double> homogeneous;
+  for (const auto& [powers, c] : sum) {
+    if (std::accumulate(powers.begin(), powers.begin() + q, 0) > 0) {
+      homogeneous[powers] += c;
+      continue;
+    }
+    for (int j = 0; j < q; ++j) {
+      std::vector<int> m = powers;
+      m[j] = 1;
+      homogeneous[m] += c;
+    }
+  }
+  std::vector<MixtureMonomial> out;
+  for (const auto& [powers, c] : homogeneous) {
+    const int degree = std::accumulate(powers.begin(), powers.begin() + q, 0);
+    out.push_back({Term{powers}, c / std::pow(total, degree)});
+  }
+  std::sort(out.begin(), out.end(), [q](const MixtureMonomial& a, const MixtureMonomial& b) {
+    return MonomialBefore(a.term, b.term, q);
+  });
+  return out;
+}
+
+double EvaluateMonomials(const std::vector<MixtureMonomial>& monomials,
+                         const Eigen::VectorXd& point) {
+  double y = 0;
+  for (const MixtureMonomial& m : monomials) {
+    double v = m.coefficient;
+    for (size_t j = 0; j < m.term.powers.size(); ++j) {
+      if (m.term.powers[j] != 0)
+        v *= std::pow(point(static_cast<Eigen::Index>(j)), m.term.powers[j]);
+    }
+    y += v;
+  }
+  return y;
+}
+
+absl::StatusOr<MixtureSample> SampleMixtureRegion(const std::vector<MixtureComponent>& components,
+                                                  int draws, uint64_t seed) {
+  if (draws < 100 || draws > 1000000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("mixture region draws must be in [100, 1000000], got ", draws));
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(PseudoComponents pc, ImpliedBounds(components));
+  const int q = static_cast<int>(components.size());
+  const Eigen::Map<const Eigen::VectorXd> lower(pc.lower.data(), q);
+  const Eigen::Map<const Eigen::VectorXd> upper(pc.upper.data(), q);
+  constexpr double kTolerance = 1e-12;
+  auto inside = [&](const Eigen::VectorXd& x) {
+    return ((x - lower).array() >= -kTolerance).all() && ((upper - x).array() >= -kTolerance).all();
+  };
+  Rng rng = MakeRng(seed, 0);
+  MixtureSample sample;
+  sample.fractions.resize(draws, q);
+  const long budget = 100L * draws;
+  int accepted = 0;
+  Eigen::VectorXd x(q);
+  long proposals = 0;
+  while (accepted < draws && proposals < budget) {
+    ++proposals;
+    for (int i = 0; i < q; ++i) x(i) = -std::log(1.0 - UniformUnit(rng));
+    x = lower + pc.range * x / x.sum();
+    if (inside(x)) sample.fractions.row(accepted++) = x.transpose();
+  }
+  if (accepted == draws) {
+    sample.method = "rejection from the L-simplex";
+    sample.proposals = proposals;
+    sample.acceptance = static_cast<double>(draws) / proposals;
+    return sample;
+  }
+  // Hit-and-run from the mean of the extreme vertices (an interior point).
+  std::vector<MixtureComponent> implied = components;
+  for (int i = 0; i < q; ++i) {
+    implied[i].lower = pc.lower[i];
+    implied[i].upper = pc.upper[i];
+  }
+  MixtureOptions vertex_options;
+  vertex_options.components = implied;
+  BLENDSIM_ASSIGN_OR_RETURN(MixtureDesign vertices, ExtremeVertices(vertex_options));
+  x = vertices.actual.colwise().mean().transpose();
+  const int burn_in = 100 * q;
+  const long steps = burn_in + static_cast<long>(q) * draws;
+  int kept = 0;
+  Eigen::VectorXd d(q);
+  for (long step = 1; step <= steps; ++step) {
+    for (int i = 0; i < q; ++i) d(i) = StandardNormal(rng);
+    d.array() -= d.mean();
+    const double norm = d.norm();
+    if (norm > 0) {  // else (probability 0) the point stays for this step
+      d /= norm;
+      double t_low = -std::numeric_limits<double>::infinity(), t_high = -t_low;
+      for (int i = 0; i < q; ++i) {
+        if (std::abs(d(i)) < 1e-300) continue;
+        const double a = (pc.lower[i] - x(i)) / d(i), b = (pc.upper[i] - x(i)) / d(i);
+        t_low = std::max(t_low, std::min(a, b));
+        t_high = std::min(t_high, std::max(a, b));
+      }
+      if (t_high > t_low) x += (t_low + (t_high - t_low) * UniformUnit(rng)) * d;
+    }
+    x = x.cwiseMax(lower).cwiseMin(upper);
+    if (step > burn_in && (step - burn_in) % q == 0 && kept < draws) {
+      sample.fractions.row(kept++) = x.transpose();
+    }
+  }
+  sample.method = "hit-and-run";
+  return sample;
+}
+
+absl::StatusOr<MixtureRegion> SampledMixtureRegion(const std::vector<Term>& terms,
+                                                   const std::vector<MixtureComponent>& components,
+                                                   int process_factors, int draws, uint64_t seed) {
+  const int q = static_cast<int>(components.size());
+  const int r = process_factors;
+  if (q < 2 || q > 12 || r < 0 || r > 5) {
+    return absl::InvalidArgumentError("mixture region: 2..12 components, 0..5 process factors");
+  }
+  for (const Term& t : terms) {
+    if (static_cast<int>(t.powers.size()) != q + r) {
+      return absl::InvalidArgumentError("mixture region: a term does not match q + r");
+    }
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(PseudoComponents pc, ImpliedBounds(components));
+  BLENDSIM_ASSIGN_OR_RETURN(MixtureSample sample, SampleMixtureRegion(components, draws, seed));
+  // The process part from its own stream, so the mixture draws stay those of the sampler.
+  Rng rng = MakeRng(seed, 1);
+  Eigen::MatrixXd points(draws, q + r);
+  points.leftCols(q) = ActualToPseudo(sample.fractions, pc);
+  for (int i = 0; i < draws; ++i) {
+    for (int j = 0; j < r; ++j) points(i, q + j) = 2 * UniformUnit(rng) - 1;
+  }
+  MixtureRegion region;
+  region.quadrature = ModelMatrix(terms, points);
+  region.moments = region.quadrature.transpose() * region.quadrature / draws;
+  MixtureOptions vertex_options;
+  vertex_options.components = components;
+  vertex_options.add_centroid = true;
+  BLENDSIM_ASSIGN_OR_RETURN(
+      MixtureDesign skeleton,
+      ExtremeVertices(vertex_options, /*edge_centroids=*/true, q >= 4 ? 2 : 0));
+  Eigen::MatrixXd process_grid(1, 0);
+  if (r > 0) {
+    BLENDSIM_ASSIGN_OR_RETURN(Design g, FullFactorial(std::vector<int>(r, 3)));
+    process_grid = g.coded;
+  }
+  Eigen::MatrixXd all(skeleton.pseudo.rows() * process_grid.rows() + draws, q + r);
+  Eigen::Index row = 0;
+  for (Eigen::Index i = 0; i < skeleton.pseudo.rows(); ++i) {
+    for (Eigen::Index z = 0; z < process_grid.rows(); ++z, ++row) {
+      all.row(row).head(q) = skeleton.pseudo.row(i);
+      if (r > 0) all.row(row).tail(r) = process_grid.row(z);
+    }
+  }
+  all.bottomRows(draws) = points;
+  region.region = ModelMatrix(terms, all);
+  region.draws = draws;
+  region.seed = seed;
+  region.method = sample.method;
+  region.acceptance = sample.acceptance;
   return region;
 }
 

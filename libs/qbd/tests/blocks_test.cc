@@ -177,6 +177,19 @@ TEST(QbdBlockedFit, MontgomeryFiltrationInTwoBlocksConfoundingABCD) {
   EXPECT_NEAR(p.se_mean, 2.79555078056, 1e-10);
   EXPECT_NEAR(p.ci_low, 84.3010247778, 1e-9);
   EXPECT_NEAR(p.pi_high, 102.734490613, 1e-8);
+  // The average block's surface predicts as the blocked fit does (R's values above), anywhere.
+  const ResponseSurfaceFit average = AverageBlockSurface(*fit, 0.95);
+  const Prediction q = Predict(average, Eigen::Vector4d(1, 0, -1, 1), 0.95);
+  EXPECT_NEAR(q.mean, 90.625, 1e-10);
+  EXPECT_NEAR(q.se_mean, 2.79555078056, 1e-10);
+  EXPECT_NEAR(q.pi_high, 102.734490613, 1e-8);
+  for (const Eigen::Vector4d& point :
+       {Eigen::Vector4d(-0.3, 0.7, 0.2, -1), Eigen::Vector4d(1, 1, 1, 1)}) {
+    const Prediction a = Predict(average, point, 0.9), b = PredictBlocked(*fit, point, 0.9);
+    EXPECT_NEAR(a.mean, b.mean, 1e-12);
+    EXPECT_NEAR(a.ci_low, b.ci_low, 1e-12);
+    EXPECT_NEAR(a.pi_high, b.pi_high, 1e-12);
+  }
 }
 
 }  // namespace

@@ -3,9 +3,12 @@
 // (reference/optimal_designs.R, output in optimal_designs.out) and against closed forms.
 #include "blendsim/qbd/design_evaluation.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "blendsim/qbd/design.h"
+#include "blendsim/qbd/mixture_design.h"
 #include "coded_box.h"
 #include "gtest/gtest.h"
 
@@ -131,6 +134,98 @@ TEST(QbdDesignEvaluation, SaturatedOrSingularDesigns) {
   bad.signal_to_noise = 0;
   EXPECT_EQ(EvaluateDesign(six, *terms, CodedBox(2), bad).status().message(),
             "--signal-to-noise must be > 0, got 0");
+}
+
+MixtureOptions Simplex(int q) {
+  MixtureOptions o;
+  for (int i = 0; i < q; ++i) o.components.push_back({"c" + std::to_string(i + 1), 0, 1});
+  return o;
+}
+
+absl::StatusOr<DesignEvaluation> EvaluateMixture(const MixtureDesign& d,
+                                                 const std::vector<Term>& terms,
+                                                 const MixtureRegion& region) {
+  std::vector<std::string> names;
+  for (const Term& t : terms) names.push_back(MixtureTermName(t, d.num_components()));
+  return EvaluateModelMatrix(ModelMatrix(terms, d.ModelCoordinates()), names, false, region.region,
+                             region.quadrature, region.moments);
+}
+
+// The sampled region of bounds 0..1 is the simplex, so its numbers are the exact simplex
+// path's within the Monte Carlo error of 20,000 draws: the {3, 2} lattice for the quadratic,
+// and the pure blends (extreme vertices of bounds 0..1) for the linear model against the
+// {3, 1} lattice, the same design.
+TEST(QbdMixtureEvaluation, SampledSimplexMatchesTheExactSimplexPath) {
+  const auto quadratic = ScheffeModel(3, ScheffeOrder::kQuadratic);
+  auto lattice = SimplexLattice(2, Simplex(3));
+  auto exact = MixtureEvaluationRegion(quadratic, 3, 0);
+  auto sampled = SampledMixtureRegion(quadratic, Simplex(3).components, 0, 20000, 1);
+  ASSERT_TRUE(lattice.ok() && exact.ok() && sampled.ok()) << sampled.status();
+  EXPECT_EQ(sampled->draws, 20000);
+  EXPECT_EQ(sampled->method, "rejection from the L-simplex");
+  auto e = EvaluateMixture(*lattice, quadratic, *exact);
+  auto m = EvaluateMixture(*lattice, quadratic, *sampled);
+  ASSERT_TRUE(e.ok() && m.ok());
+  EXPECT_DOUBLE_EQ(m->d_efficiency, e->d_efficiency);  // the design alone
+  EXPECT_NEAR(m->i_criterion / e->i_criterion, 1, 0.02);
+  EXPECT_NEAR(m->fds[10].spv / e->fds[10].spv, 1, 0.02);  // the medians
+  EXPECT_NEAR(m->max_spv / e->max_spv, 1, 0.02);
+
+  const auto linear = ScheffeModel(3, ScheffeOrder::kLinear);
+  auto pure = ExtremeVertices(Simplex(3));
+  auto vertices = SimplexLattice(1, Simplex(3));
+  auto exact_linear = MixtureEvaluationRegion(linear, 3, 0);
+  auto sampled_linear = SampledMixtureRegion(linear, Simplex(3).components, 0, 20000, 2);
+  ASSERT_TRUE(pure.ok() && vertices.ok() && exact_linear.ok() && sampled_linear.ok());
+  auto a = EvaluateMixture(*vertices, linear, *exact_linear);
+  auto b = EvaluateMixture(*pure, linear, *sampled_linear);
+  ASSERT_TRUE(a.ok() && b.ok());
+  // SPV = 3 |x|^2: 3 at the vertices, the exact mean 3 * 3 E[x1^2] = 3 * 3 / 6 = 1.5.
+  EXPECT_NEAR(a->i_criterion, 1.5, 1e-12);
+  EXPECT_NEAR(b->i_criterion, 1.5, 0.02);
+  EXPECT_NEAR(b->max_spv, 3, 1e-12);
+  EXPECT_NEAR(b->fds[10].spv / a->fds[10].spv, 1, 0.02);
+}
+
+// The trapezoid x1 <= 0.5 of the 3-component simplex, its four extreme vertices, linear model:
+// SPV(x) = 4 x' (X'X)^-1 x. Independent reference: the SPV at the midpoints of a fine grid over
+// the trapezoid (not random), its median and mean. Every sampled point meets x1 <= 0.5.
+TEST(QbdMixtureEvaluation, TrapezoidFdsMedianAgainstAGridOfTheRegion) {
+  MixtureOptions o = Simplex(3);
+  o.components[0].upper = 0.5;
+  auto d = ExtremeVertices(o);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->num_runs(), 4);
+  const auto linear = ScheffeModel(3, ScheffeOrder::kLinear);
+  auto region = SampledMixtureRegion(linear, o.components, 0, 20000, 7);
+  ASSERT_TRUE(region.ok()) << region.status();
+  EXPECT_TRUE((region->quadrature.col(0).array() <= 0.5 + 1e-12).all());
+  EXPECT_TRUE((region->quadrature.array() >= -1e-12).all());
+  auto e = EvaluateMixture(*d, linear, *region);
+  ASSERT_TRUE(e.ok()) << e.status();
+
+  const Eigen::Matrix3d inverse = (d->pseudo.transpose() * d->pseudo).inverse();
+  std::vector<double> spv;
+  const int n = 1000;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < 2 * n; ++j) {
+      const Eigen::Vector3d x((i + 0.5) / (2.0 * n), (j + 0.5) / (2.0 * n),
+                              1 - (i + 0.5) / (2.0 * n) - (j + 0.5) / (2.0 * n));
+      if (x(2) < 0) continue;
+      spv.push_back(4 * x.dot(inverse * x));
+    }
+  }
+  std::vector<double> sorted = spv;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  double mean = 0;
+  for (double v : spv) mean += v / spv.size();
+  EXPECT_NEAR(e->fds[10].spv / median, 1, 0.01) << median;
+  EXPECT_NEAR(e->i_criterion / mean, 1, 0.01) << mean;
+  EXPECT_NEAR(e->max_spv,
+              4 * std::max({inverse(0, 0) * 0.25 + inverse(1, 1) * 0.25 + 2 * inverse(0, 1) * 0.25,
+                            inverse(1, 1), inverse(2, 2)}),
+              0.05);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "blendsim/qbd/optimal_design.h"
+#include "blendsim/qbd/random.h"
 #include "gtest/gtest.h"
 
 namespace blendsim::qbd {
@@ -332,6 +333,193 @@ TEST(QbdExtremeVertices, AreCandidatesForTheDOptimalExchange) {
   const double first_log_det = std::log((first.transpose() * first).determinant());
   EXPECT_GE(q->log_det, first_log_det - 1e-9);
   EXPECT_TRUE(std::isfinite(q->log_det));
+}
+
+// Snee's face centroids of the flare region, a combinatorial cube: its six 2-faces are the
+// squares Mg = 0.4, Mg = 0.6, Na = 0.1, Sr = 0.1, B = 0.03, B = 0.08 (Na and Sr never reach
+// their upper bounds 0.5 at a vertex). Each centroid is the mean of its face's four vertices
+// (the vertices above), by hand: Mg = 0.4: (0.4, (0.47 + 0.42 + 0.1 + 0.1) / 4, ..).
+TEST(QbdExtremeVertices, FlareFaceCentroidsLieOnTheirFaceOnly) {
+  auto d = ExtremeVertices(Flare(), /*edge_centroids=*/false, /*max_face_dimension=*/2);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->num_runs(), 8 + 6);
+  const std::vector<std::vector<double>> faces = {
+      {0.4, 0.2725, 0.2725, 0.055}, {0.6, 0.1725, 0.1725, 0.055}, {0.5, 0.1, 0.345, 0.055},
+      {0.5, 0.345, 0.1, 0.055},     {0.5, 0.235, 0.235, 0.03},    {0.5, 0.21, 0.21, 0.08}};
+  for (const auto& f : faces)
+    EXPECT_TRUE(HasRow(d->actual.bottomRows(6), f)) << f[0] << " " << f[3];
+  const std::vector<double> lower = {0.40, 0.10, 0.10, 0.03};
+  const std::vector<double> upper = {0.60, 0.47, 0.47, 0.08};  // implied: 1 - 0.4 - 0.1 - 0.03
+  for (int i = 8; i < 14; ++i) {
+    EXPECT_EQ(d->point_type[i], MixturePointType::kFaceCentroid);
+    EXPECT_STREQ(MixturePointTypeName(d->point_type[i]), "face");
+    EXPECT_NEAR(d->actual.row(i).sum(), 1, 1e-12);
+    int on_bounds = 0;
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_GE(d->actual(i, j), lower[j] - 1e-12);
+      EXPECT_LE(d->actual(i, j), upper[j] + 1e-12);
+      on_bounds += std::abs(d->actual(i, j) - lower[j]) < 1e-12 ? 1 : 0;
+      on_bounds += std::abs(d->actual(i, j) - upper[j]) < 1e-12 ? 1 : 0;
+    }
+    EXPECT_EQ(on_bounds, 1) << "a 2-face of a 3-dimensional region lies on one bound plane";
+  }
+  // With edges and the centroid: 8 + 12 + 6 + 1 points.
+  MixtureOptions o = Flare();
+  o.add_centroid = true;
+  auto all = ExtremeVertices(o, true, 2);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->num_runs(), 27);
+  EXPECT_EQ(all->point_type.back(), MixturePointType::kCentroid);
+}
+
+// On the whole simplex the d-faces are the C(q, d + 1) sub-simplices, centroids 1 / (d + 1) on
+// d + 1 components: q = 5 has 10 triangles and 5 tetrahedra.
+TEST(QbdExtremeVertices, SimplexFacesAreItsSubSimplices) {
+  auto d = ExtremeVertices(Components(5), false, 3);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->num_runs(), 5 + 10 + 5);
+  for (int i = 5; i < 15; ++i) EXPECT_NEAR(d->actual.row(i).maxCoeff(), 1.0 / 3, 1e-12);
+  for (int i = 15; i < 20; ++i) {
+    EXPECT_NEAR(d->actual.row(i).maxCoeff(), 0.25, 1e-12);
+    EXPECT_NEAR(d->actual.row(i).minCoeff(), 0, 1e-12);
+  }
+  EXPECT_EQ(ExtremeVertices(Components(4), false, 2)->num_runs(), 4 + 4);
+  const absl::Status too_high = ExtremeVertices(Components(4), false, 3).status();
+  EXPECT_EQ(too_high.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(too_high.message().find("need at least 5 components, got 4"), std::string::npos);
+}
+
+// Hand expansion, L = (0.1, 0.2, 0.2), R = 0.5, x'_i = 2 (x_i - L_i):
+// 10 x1' + 20 x2' + 30 x3' + 40 x1'x2' = 20 x1 + 40 x2 + 60 x3 - 22 + 160 x1x2 - 32 x1 - 16 x2
+// + 3.2; the constant -18.8 times (x1 + x2 + x3): -30.8 x1 + 5.2 x2 + 41.2 x3 + 160 x1x2.
+// 100 x1'x2'x3' = 800 (x1 - 0.1)(x2 - 0.2)(x3 - 0.2) = 800 x1x2x3 - 160 x1x2 - 160 x1x3
+// - 80 x2x3 + 32 x1 + 16 x2 + 16 x3 - 3.2 -> 28.8 x1 + 12.8 x2 + 12.8 x3 + the products.
+TEST(QbdMixtureEquation, ActualComponentsByHandWithLowerBounds) {
+  MixtureOptions o;
+  o.components = {{"a", 0.1, 1}, {"b", 0.2, 1}, {"c", 0.2, 1}};
+  auto pc = LPseudoComponents(o.components);
+  ASSERT_TRUE(pc.ok()) << pc.status();
+  const std::vector<Term> quadratic = {Term{{1, 0, 0}}, Term{{0, 1, 0}}, Term{{0, 0, 1}},
+                                       Term{{1, 1, 0}}};
+  const auto eq = ActualComponentEquation(quadratic, Eigen::Vector4d(10, 20, 30, 40), 3, *pc);
+  ASSERT_EQ(eq.size(), 4u);
+  const std::vector<std::pair<std::vector<int>, double>> expected = {
+      {{1, 0, 0}, -30.8}, {{0, 1, 0}, 5.2}, {{0, 0, 1}, 41.2}, {{1, 1, 0}, 160}};
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(eq[i].term.powers, expected[i].first);
+    EXPECT_NEAR(eq[i].coefficient, expected[i].second, 1e-12);
+  }
+  const auto cubic =
+      ActualComponentEquation({Term{{1, 1, 1}}}, Eigen::VectorXd::Constant(1, 100), 3, *pc);
+  const std::vector<std::pair<std::vector<int>, double>> cubic_expected = {
+      {{1, 0, 0}, 28.8}, {{0, 1, 0}, 12.8}, {{0, 0, 1}, 12.8}, {{1, 1, 0}, -160},
+      {{1, 0, 1}, -160}, {{0, 1, 1}, -80},  {{1, 1, 1}, 800}};
+  ASSERT_EQ(cubic.size(), cubic_expected.size());
+  for (size_t i = 0; i < cubic.size(); ++i) {
+    EXPECT_EQ(cubic[i].term.powers, cubic_expected[i].first);
+    EXPECT_NEAR(cubic[i].coefficient, cubic_expected[i].second, 1e-12);
+  }
+  // Amounts in grams of a 50 g batch: a_i = 50 x_i, a degree-m coefficient divided by 50^m.
+  const auto grams =
+      ActualComponentEquation(quadratic, Eigen::Vector4d(10, 20, 30, 40), 3, *pc, 50);
+  EXPECT_NEAR(grams[0].coefficient, -30.8 / 50, 1e-14);
+  EXPECT_NEAR(grams[3].coefficient, 160.0 / 2500, 1e-14);
+}
+
+// The pseudocomponent and actual-component forms predict alike at random points of the region
+// (special cubic with two process factors crossed, random coefficients).
+TEST(QbdMixtureEquation, PseudoAndActualFormsAgreeInsideTheRegion) {
+  MixtureOptions o;
+  o.components = {{"a", 0.05, 1}, {"b", 0.3, 1}, {"c", 0.0, 1}, {"d", 0.12, 1}};
+  auto pc = LPseudoComponents(o.components);
+  ASSERT_TRUE(pc.ok()) << pc.status();
+  const std::vector<Term> terms = ScheffeModel(4, ScheffeOrder::kSpecialCubic, 2);
+  Rng rng = MakeRng(11);
+  Eigen::VectorXd b(terms.size());
+  for (Eigen::Index t = 0; t < b.size(); ++t) b(t) = 20 * UniformUnit(rng) - 10;
+  const auto actual = ActualComponentEquation(terms, b, 4, *pc);
+  const auto grams = ActualComponentEquation(terms, b, 4, *pc, 250);
+  for (int k = 0; k < 200; ++k) {
+    Eigen::VectorXd x(4);
+    for (int i = 0; i < 4; ++i) x(i) = -std::log(1 - UniformUnit(rng));
+    x /= x.sum();  // pseudocomponents, uniform on the simplex
+    Eigen::VectorXd point(6), actual_point(6);
+    point << x, 2 * UniformUnit(rng) - 1, 2 * UniformUnit(rng) - 1;
+    actual_point = point;
+    actual_point.head(4) = PseudoToActual(x.transpose(), *pc).row(0).transpose();
+    const double y = ModelRow(terms, point).dot(b);
+    EXPECT_NEAR(EvaluateMonomials(actual, actual_point), y, 1e-12 * std::max(1.0, std::abs(y)));
+    actual_point.head(4) *= 250;
+    EXPECT_NEAR(EvaluateMonomials(grams, actual_point), y, 1e-12 * std::max(1.0, std::abs(y)));
+  }
+  for (const MixtureMonomial& m : actual) {
+    int order = 0;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_LE(m.term.powers[i], 1) << "a special cubic stays products of distinct components";
+      order += m.term.powers[i];
+    }
+    EXPECT_GE(order, 1) << "no intercept";
+  }
+}
+
+// Uniform draws on the whole simplex (bounds 0..1): every proposal accepted, and the moments
+// of Dirichlet(1, 1, 1): E[x_i] = 1/3, E[x_i^2] = 2! 2! / 4! = 1/6, within 5 standard errors.
+TEST(QbdMixtureRegionSample, WholeSimplexHasTheDirichletMoments) {
+  auto s = SampleMixtureRegion(Components(3).components, 20000, 5);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->method, "rejection from the L-simplex");
+  EXPECT_DOUBLE_EQ(s->acceptance, 1.0);
+  const Eigen::VectorXd x1 = s->fractions.col(0);
+  const double se = std::sqrt((1.0 / 6 - 1.0 / 9) / 20000);
+  EXPECT_NEAR(x1.mean(), 1.0 / 3, 5 * se);
+  EXPECT_NEAR(x1.array().square().mean(), 1.0 / 6, 5 * std::sqrt((1.0 / 15 - 1.0 / 36) / 20000));
+  EXPECT_TRUE(((s->fractions.rowwise().sum().array() - 1).abs() < 1e-12).all());
+}
+
+// The flare: every draw inside the implied bounds and summing to 1; the acceptance is the
+// region's share of the L-simplex, P(x'_Mg <= a, x'_B <= b) for Dirichlet(1, 1, 1, 1) with
+// a = 0.2 / 0.37, b = 0.05 / 0.37 (the nitrates' bounds do not cut): 1 - (1 - a)^3 - (1 - b)^3
+// + (1 - a - b)^3 = 0.29020.
+TEST(QbdMixtureRegionSample, FlareDrawsMeetEveryBound) {
+  auto s = SampleMixtureRegion(Flare().components, 20000, 1);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->method, "rejection from the L-simplex");
+  const double a = 0.2 / 0.37, b = 0.05 / 0.37;
+  EXPECT_NEAR(s->acceptance, 1 - std::pow(1 - a, 3) - std::pow(1 - b, 3) + std::pow(1 - a - b, 3),
+              0.01);
+  const std::vector<double> lower = {0.40, 0.10, 0.10, 0.03}, upper = {0.60, 0.47, 0.47, 0.08};
+  for (Eigen::Index i = 0; i < s->fractions.rows(); ++i) {
+    ASSERT_NEAR(s->fractions.row(i).sum(), 1, 1e-12);
+    for (int j = 0; j < 4; ++j) {
+      ASSERT_GE(s->fractions(i, j), lower[j] - 1e-12) << i;
+      ASSERT_LE(s->fractions(i, j), upper[j] + 1e-12) << i;
+    }
+  }
+  // The region is symmetric in the two nitrates: their means agree.
+  EXPECT_NEAR(s->fractions.col(1).mean(), s->fractions.col(2).mean(), 0.003);
+  auto again = SampleMixtureRegion(Flare().components, 20000, 1);
+  EXPECT_EQ(again->fractions, s->fractions) << "a seed gives the same draws";
+}
+
+// Nine minor components in [0, 0.01] and the tenth in [0.91, 1]: the region is the cube
+// [0, 0.01]^9 (x10 = 1 - the rest is always in its bounds), 9! / 9^9 = 0.09 % of the
+// L-simplex, so rejection gives up and hit-and-run draws it: x_i uniform on [0, 0.01], mean
+// 0.005, variance 1e-4 / 12, median 0.005.
+TEST(QbdMixtureRegionSample, ThinRegionFallsBackToHitAndRun) {
+  std::vector<MixtureComponent> c(9, MixtureComponent{"minor", 0, 0.01});
+  c.push_back({"major", 0.91, 1});
+  auto s = SampleMixtureRegion(c, 20000, 3);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->method, "hit-and-run");
+  EXPECT_TRUE((s->fractions.array() >= -1e-15).all());
+  EXPECT_TRUE((s->fractions.leftCols(9).array() <= 0.01 + 1e-15).all());
+  EXPECT_TRUE(((s->fractions.rowwise().sum().array() - 1).abs() < 1e-12).all());
+  for (int j = 0; j < 9; ++j) {
+    const Eigen::VectorXd x = s->fractions.col(j);
+    EXPECT_NEAR(x.mean(), 0.005, 2.5e-4) << j;
+    EXPECT_NEAR((x.array() - x.mean()).square().mean(), 1e-4 / 12, 8e-7) << j;
+    EXPECT_NEAR((x.array() < 0.005).cast<double>().mean(), 0.5, 0.05) << j;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // `qbd fit` of a blocked study: the response surface with a block effect (docs/qbd.md
 // "Optimal and mixture designs", blocks).
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <string>
@@ -14,6 +15,8 @@
 #include "blendsim/qbd/blocks.h"
 #include "blendsim/qbd/diagnostics.h"
 #include "blendsim/qbd/fit_warnings.h"
+#include "blendsim/qbd/plot.h"
+#include "figures.h"
 #include "fit_kinds.h"
 #include "fit_report.h"
 #include "json.h"
@@ -108,6 +111,55 @@ void JsonBlockedFit(Json& j, const Study& study, const ResponseSpec& response,
   JsonFitResultTail(j, b, RunLabels(study.data), o.predict);
 }
 
+// The figures of a response-surface fit drawn from the average block's surface (block effects
+// 0, as the predictions): --plot the first response's contour; --plot-dir each response's
+// contour, surface, perturbation, interaction and diagnostic plots.
+absl::Status WriteBlockedFigures(const Study& study, const Eigen::MatrixXd& coded,
+                                 const std::vector<ResponseSpec>& responses,
+                                 const std::vector<BlockedResult>& results,
+                                 const FitOutputOptions& o) {
+  if (o.plot.empty() && o.plot_dir.empty()) return absl::OkStatus();
+  BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(study, o.axes, o.at, 2));
+  std::vector<plot::FigureContents> figures;
+  auto contour = [&](size_t i, const ResponseSurfaceFit& average,
+                     const std::string& path) -> absl::StatusOr<plot::FigureContents> {
+    PlaneResponse response;
+    response.fit = &average;
+    response.label = ResponseLabel(responses[i]);
+    response.lower = responses[i].spec_lower;
+    response.upper = responses[i].spec_upper;
+    PlaneFigure figure;
+    figure.title =
+        absl::StrCat(response.label, ", average block (block effects 0)", SliceLabel(study, grid));
+    figure.limit_kind = "specification limits";
+    return DrawContour(study, coded, response, grid, figure, path);
+  };
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (o.plot_dir.empty() && i > 0) break;
+    const ResponseSurfaceFit average = AverageBlockSurface(results[i].fit, o.confidence);
+    if (i == 0 && !o.plot.empty()) {
+      BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, contour(0, average, o.plot));
+      figures.push_back(std::move(c));
+    }
+    if (o.plot_dir.empty()) continue;
+    const std::string base = (std::filesystem::path(o.plot_dir) / responses[i].column).string();
+    BLENDSIM_RETURN_IF_ERROR(WriteDiagnosticPlots(base, responses[i].column, false,
+                                                  results[i].diagnostics, nullptr, o.json));
+    BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, contour(i, average, base + "-contour.png"));
+    figures.push_back(std::move(c));
+    ResponseSpec labelled = responses[i];
+    labelled.label = absl::StrCat(ResponseLabel(responses[i]), " (average block)");
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<plot::FigureContents> model,
+                              DrawModelPlots(study, labelled, average, grid, "", base));
+    for (plot::FigureContents& m : model) figures.push_back(std::move(m));
+  }
+  if (!o.json) {
+    std::cout << "\n";
+    for (const plot::FigureContents& c : figures) PrintFigure(std::cout, c);
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& responses,
@@ -148,10 +200,14 @@ absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& 
         [&bf, &o](const Eigen::VectorXd& x) { return PredictBlocked(bf, x, o.confidence); }, &b);
     results.push_back(std::move(b));
   }
-  return EmitFitResults<BlockedFit>(
+  if (!o.plot.empty() || !o.plot_dir.empty()) {
+    BLENDSIM_RETURN_IF_ERROR(MakeGrid(study, o.axes, o.at, 2).status());  // before any output
+  }
+  BLENDSIM_RETURN_IF_ERROR(EmitFitResults<BlockedFit>(
       responses, results, o,
       [&](Json& j, size_t i) { JsonBlockedFit(j, study, responses[i], blocks, results[i], o); },
-      [&](size_t i) { PrintBlockedFit(study, responses[i], blocks, results[i], o); });
+      [&](size_t i) { PrintBlockedFit(study, responses[i], blocks, results[i], o); }));
+  return WriteBlockedFigures(study, coded, responses, results, o);
 }
 
 }  // namespace blendsim::qbd::cli

@@ -38,6 +38,9 @@
 namespace blendsim::qbd::cli {
 namespace {
 
+// Uniform draws of a constrained mixture region for --evaluate (SampledMixtureRegion).
+constexpr int kRegionDraws = 20000;
+
 const char* const kTypes =
     "bbd, ccd, full, fractional, lhs, d-optimal, i-optimal, simplex-lattice, "
     "simplex-centroid or extreme-vertices";
@@ -68,6 +71,8 @@ struct DesignFlags {
   bool centroid = false;
   bool check_blends = false;
   bool edge_centroids = false;
+  bool face_centroids = false;
+  int max_face_dimension = 2;
   // Blocks and evaluation.
   int blocks = 1;
   bool evaluate = false;
@@ -418,6 +423,9 @@ std::string PointCounts(const MixtureDesign& d) {
   if (const auto edges = count(MixturePointType::kEdgeCentroid); edges > 0) {
     absl::StrAppend(&s, ", ", edges, " edge centroids");
   }
+  if (const auto faces = count(MixturePointType::kFaceCentroid); faces > 0) {
+    absl::StrAppend(&s, ", ", faces, " face centroids");
+  }
   if (count(MixturePointType::kCentroid) > 0) absl::StrAppend(&s, ", overall centroid");
   return s + ")";
 }
@@ -445,15 +453,10 @@ absl::StatusOr<DesignOutput> MixtureDesignCommand(const DesignFlags& f) {
   o.add_centroid = f.centroid;
   o.axial_check_points = f.check_blends;
   const bool extreme = f.type == "extreme-vertices";
-  if (extreme && f.evaluate) {
-    // MixtureEvaluationRegion is the pseudocomponent simplex, which this region is not.
-    return absl::InvalidArgumentError(
-        "--evaluate is not available for extreme-vertices (its region is no simplex); choose "
-        "runs from them with --type d-optimal --candidates (docs/qbd.md)");
-  }
-  absl::StatusOr<MixtureDesign> design = f.type == "simplex-lattice" ? SimplexLattice(f.degree, o)
-                                         : extreme ? ExtremeVertices(o, f.edge_centroids)
-                                                   : SimplexCentroid(o);
+  absl::StatusOr<MixtureDesign> design =
+      f.type == "simplex-lattice" ? SimplexLattice(f.degree, o)
+      : extreme ? ExtremeVertices(o, f.edge_centroids, f.face_centroids ? f.max_face_dimension : 0)
+                : SimplexCentroid(o);
   if (!design.ok()) {
     const absl::string_view m = design.status().message();
     const bool about_components =
@@ -511,16 +514,42 @@ absl::StatusOr<DesignOutput> MixtureDesignCommand(const DesignFlags& f) {
       out.blocking = b;
     }
     if (f.evaluate) {
-      BLENDSIM_ASSIGN_OR_RETURN(MixtureRegion region, MixtureEvaluationRegion(terms, q, r));
+      // A simplex design's region is the L-pseudocomponent simplex (exact moments); an
+      // extreme-vertices region is no simplex and is sampled uniformly.
+      const std::string process_cube =
+          r > 0 ? absl::StrCat(" x the process cube [-1, 1]^", r) : std::string();
+      absl::StatusOr<MixtureRegion> region =
+          extreme ? SampledMixtureRegion(terms, o.components, r, kRegionDraws, f.seed)
+                  : MixtureEvaluationRegion(terms, q, r);
+      if (!region.ok()) return region.status();
       BLENDSIM_ASSIGN_OR_RETURN(
-          DesignEvaluation e, EvaluateModelMatrix(x, names, false, region.region, region.quadrature,
-                                                  region.moments, EvaluationFlags(f)));
-      out.evaluation = EvaluationReport{
-          e, out.model,
-          absl::StrCat("the pseudocomponent simplex", r > 0 ? " x the process cube [-1, 1]^" : "",
-                       r > 0 ? std::to_string(r) : "",
-                       " (D-efficiency's 100 % yardstick is for coded [-1, 1] factors)"),
-          std::nullopt};
+          DesignEvaluation e,
+          EvaluateModelMatrix(x, names, false, region->region, region->quadrature, region->moments,
+                              EvaluationFlags(f)));
+      std::string where =
+          absl::StrCat("the pseudocomponent simplex", process_cube,
+                       " (D-efficiency's 100 % yardstick is for coded [-1, 1] factors)");
+      if (extreme) {
+        where = absl::StrCat(
+            "the constrained mixture region (the implied bounds above, sum = 1)", process_cube,
+            ", sampled uniformly: ", region->draws, " draws (seed ", region->seed, ") by ",
+            region->method,
+            region->acceptance > 0
+                ? absl::StrFormat(" (acceptance %.1f %%)", 100 * region->acceptance)
+                : std::string(),
+            "; the I criterion and the FDS quantiles are Monte Carlo estimates, the maximum SPV "
+            "is over the vertices, edge centroids, ",
+            q >= 4 ? "2-face centroids, " : "",
+            "the centroid and the draws "
+            "(D-efficiency's 100 % yardstick is for coded [-1, 1] factors)");
+      }
+      out.evaluation = EvaluationReport{e, out.model, where, std::nullopt};
+      if (extreme) {
+        out.evaluation->sample = EvaluationReport::Sample{.draws = region->draws,
+                                                          .seed = region->seed,
+                                                          .method = region->method,
+                                                          .acceptance = region->acceptance};
+      }
     }
   }
   return out;
@@ -697,8 +726,9 @@ absl::Status RunDesign(const DesignFlags& f) {
         "--component and --process apply to --type simplex-lattice, simplex-centroid and "
         "extreme-vertices");
   }
-  if (f.edge_centroids && f.type != "extreme-vertices") {
-    return absl::InvalidArgumentError("--edge-centroids applies to --type extreme-vertices");
+  if ((f.edge_centroids || f.face_centroids) && f.type != "extreme-vertices") {
+    return absl::InvalidArgumentError(
+        "--edge-centroids and --face-centroids apply to --type extreme-vertices");
   }
   absl::StatusOr<DesignOutput> out;
   if (IsOptimal(f.type)) {
@@ -784,6 +814,12 @@ void AddDesignCommand(CLI::App* qbd, int* exit_code) {
                 "the vertices)");
   cmd->add_flag("--edge-centroids", f->edge_centroids,
                 "extreme-vertices: add the midpoint of each edge of the region");
+  cmd->add_flag("--face-centroids", f->face_centroids,
+                "extreme-vertices, 4 or more components: add the centroid of each 2-dimensional "
+                "face of the region (Snee & Marquardt; up to --max-face-dimension)");
+  cmd->add_option("--max-face-dimension", f->max_face_dimension,
+                  "with --face-centroids: faces of dimension 2..D, D <= components - 2 "
+                  "(default 2)");
   cmd->add_flag("--check-blends", f->check_blends,
                 "add the axial check blends halfway between the centroid and each vertex");
   cmd->add_option("--blocks", f->blocks,

@@ -85,6 +85,19 @@ void EvaluationJson(const EvaluationReport& report, Json& j) {
   } else {
     j.Null();
   }
+  if (report.sample) {
+    j.Key("region_sample")
+        .BeginObject()
+        .Key("draws")
+        .Int(report.sample->draws)
+        .Key("seed")
+        .Number(static_cast<double>(report.sample->seed))
+        .Key("method")
+        .String(report.sample->method)
+        .Key("acceptance")
+        .Number(report.sample->acceptance)
+        .EndObject();
+  }
   j.Key("i_criterion")
       .Number(e.i_criterion)
       .Key("max_spv")

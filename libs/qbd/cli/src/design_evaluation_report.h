@@ -3,6 +3,7 @@
 #ifndef BLENDSIM_QBD_CLI_DESIGN_EVALUATION_REPORT_H_
 #define BLENDSIM_QBD_CLI_DESIGN_EVALUATION_REPORT_H_
 
+#include <cstdint>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -18,6 +19,15 @@ struct EvaluationReport {
   std::string region;  // what the averages run over
   // D-efficiency relative to the approximate D-optimum on the candidate set, [0, 1].
   std::optional<double> relative_d_efficiency;
+  // A sampled region (constrained mixtures): JSON "region_sample" {draws, seed, method,
+  // acceptance}; absent for an exact or grid quadrature.
+  struct Sample {
+    int draws = 0;
+    uint64_t seed = 0;
+    std::string method = {};
+    double acceptance = 0;  // rejection sampling's; 0 for hit-and-run
+  };
+  std::optional<Sample> sample = std::nullopt;
 };
 
 void PrintEvaluation(const EvaluationReport& report, std::ostream& out);

@@ -1,5 +1,6 @@
 #include "figures.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -8,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "blendsim/common/status_macros.h"
 #include "blendsim/qbd/plot_plane.h"
+#include "table_io.h"
 
 namespace blendsim::qbd::cli {
 namespace {
@@ -194,6 +196,147 @@ absl::StatusOr<std::vector<plot::FigureContents>> DrawModelPlots(
                             plot::InteractionPng(m, base + "-interaction.png"));
   out.push_back(std::move(i));
   return out;
+}
+
+absl::StatusOr<MixtureSlice> MakeMixtureSlice(const Study& study, const PseudoComponents& pc,
+                                              const std::string& axes, const std::string& at) {
+  const int q = static_cast<int>(study.components.size());
+  const int r = static_cast<int>(study.factors.size());
+  if (q < 3) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("a ternary contour needs 3 or more components, the study has ", q,
+                     " (--plot and --plot-dir; --diagnostic-plots draws the residual plots)"));
+  }
+  MixtureSlice slice;
+  if (!axes.empty() && axes != "1,2") {
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> v, ParseNumberList(axes, "--axes"));
+    if (v.size() != 3) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--axes '", axes, "': a mixture's ternary plot takes three components i,j,k in 1..", q));
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int a = static_cast<int>(v[k]);
+      if (a != v[k] || a < 1 || a > q) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--axes '", axes, "': components are numbered 1..", q));
+      }
+      slice.axes[k] = a - 1;
+    }
+    if (slice.axes[0] == slice.axes[1] || slice.axes[0] == slice.axes[2] ||
+        slice.axes[1] == slice.axes[2]) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--axes '", axes, "': three different components"));
+    }
+  }
+  slice.point = Eigen::VectorXd::Zero(q + r);
+  slice.point.head(q).setConstant(1.0 / q);
+  if (!at.empty()) {
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> v, ParseNumberList(at, "--at"));
+    if (static_cast<int>(v.size()) != q + r) {
+      return absl::InvalidArgumentError(absl::StrCat("--at '", at, "': give ", q,
+                                                     " component fractions and ", r,
+                                                     " process factor values, comma-separated"));
+    }
+    const Eigen::RowVectorXd fractions = Eigen::Map<Eigen::RowVectorXd>(v.data(), q);
+    slice.point.head(q) = ActualToPseudo(fractions, pc).row(0).transpose();
+    if (r > 0) {
+      slice.point.tail(r) =
+          ActualToCoded(Eigen::Map<Eigen::RowVectorXd>(v.data() + q, r), study.factors)
+              .row(0)
+              .transpose();
+    }
+  }
+  double held = 0;
+  for (int i = 0; i < q; ++i) {
+    if (std::find(slice.axes.begin(), slice.axes.end(), i) != slice.axes.end()) continue;
+    if (slice.point(i) < -1e-12 || slice.point(i) > 1 + 1e-12) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("--at: %s is held outside its bounds [%g, %g]", study.components[i].name,
+                          pc.lower[i], pc.upper[i]));
+    }
+    held += slice.point(i);
+  }
+  slice.share = 1 - held;
+  if (!(slice.share > 1e-9)) {
+    return absl::InvalidArgumentError(
+        "--at: the held components leave nothing to the three plotted ones");
+  }
+  return slice;
+}
+
+absl::StatusOr<plot::FigureContents> DrawMixtureContour(
+    const Study& study, const PseudoComponents& pc, const MixtureFit& fit,
+    const ResponseSpec& response, const Eigen::MatrixXd& coordinates, const MixtureSlice& slice,
+    const std::string& path) {
+  const int q = static_cast<int>(study.components.size());
+  const int r = static_cast<int>(study.factors.size());
+  plot::TernaryPlot p;
+  p.z_label = ResponseLabel(response);
+  for (int k = 0; k < 3; ++k) p.corners[k] = study.components[slice.axes[k]].name;
+  p.response = [&](const Eigen::Vector3d& b) {
+    Eigen::VectorXd x = slice.point;
+    for (int k = 0; k < 3; ++k) x(slice.axes[k]) = slice.share * b(k);
+    return PredictMixture(fit, x);
+  };
+  const auto plotted = [&](int i) {
+    return std::find(slice.axes.begin(), slice.axes.end(), i) != slice.axes.end();
+  };
+  int skipped = 0;
+  for (Eigen::Index run = 0; run < coordinates.rows(); ++run) {
+    bool on = true;
+    for (int j = 0; j < q + r; ++j) {
+      if (j < q && plotted(j)) continue;
+      if (std::abs(coordinates(run, j) - slice.point(j)) > 1e-6) on = false;
+    }
+    Eigen::Vector3d b;
+    for (int k = 0; k < 3; ++k) b(k) = coordinates(run, slice.axes[k]);
+    if (!(b.sum() > 1e-12)) {  // none of the three: no point on this plane
+      ++skipped;
+      continue;
+    }
+    p.design_points.push_back({b / b.sum(), on});
+  }
+  std::vector<std::string> notes;
+  if (pc.range > 1 - 1e-12) {
+    notes.push_back("Axes: the component fractions (every lower bound is 0)");
+  } else {
+    notes.push_back(absl::StrFormat(
+        "Axes: L-pseudocomponents x' = (fraction - L) / %.6g (Design-Expert's coding); a corner "
+        "is the blend with that component at L + %.6g%s and the others at their lower bounds",
+        pc.range, pc.range * slice.share, slice.share < 1 ? " (of the plotted share)" : ""));
+  }
+  std::vector<std::string> held;
+  for (int i = 0; i < q; ++i) {
+    if (plotted(i)) continue;
+    held.push_back(absl::StrFormat("%s = %.4g (x'%d = %.4g)", study.components[i].name,
+                                   pc.lower[i] + pc.range * slice.point(i), i + 1, slice.point(i)));
+  }
+  if (!held.empty()) {
+    notes.push_back(absl::StrFormat(
+        "A slice: %s held, the plotted three sharing %.4g of the pseudocomponents (each "
+        "coordinate is its share of that)",
+        absl::StrJoin(held, ", "), slice.share));
+  }
+  std::vector<std::string> process;
+  for (int j = 0; j < r; ++j) {
+    process.push_back(absl::StrFormat("%s = %g", FactorLabel(study, j),
+                                      ToActual(slice.point(q + j), study.factors[j])));
+  }
+  if (!process.empty()) {
+    notes.push_back(absl::StrCat("Process factors at ", absl::StrJoin(process, ", ")));
+  }
+  if (skipped > 0) {
+    notes.push_back(absl::StrCat(skipped,
+                                 skipped == 1 ? " run has none of the three components and is"
+                                              : " runs have none of the three components and are",
+                                 " not drawn"));
+  }
+  p.axes_note = absl::StrJoin(notes, ". ");
+  p.title = p.z_label;
+  if (!held.empty()) absl::StrAppend(&p.title, " at ", absl::StrJoin(held, ", "));
+  if (!process.empty())
+    absl::StrAppend(&p.title, held.empty() ? " at " : ", ", absl::StrJoin(process, ", "));
+  return plot::TernaryContourPng(p, path);
 }
 
 void PrintFigure(std::ostream& out, const plot::FigureContents& figure) {

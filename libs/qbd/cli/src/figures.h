@@ -4,6 +4,7 @@
 #ifndef BLENDSIM_QBD_CLI_FIGURES_H_
 #define BLENDSIM_QBD_CLI_FIGURES_H_
 
+#include <array>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "blendsim/qbd/design_space.h"
+#include "blendsim/qbd/mixture_design.h"
 #include "blendsim/qbd/plot.h"
 #include "study.h"
 
@@ -56,6 +58,27 @@ absl::StatusOr<plot::FigureContents> DrawOverlay(const Study& study, const Eigen
 absl::StatusOr<std::vector<plot::FigureContents>> DrawModelPlots(
     const Study& study, const ResponseSpec& response, const ResponseSurfaceFit& fit,
     const SliceGrid& grid, const std::string& title_prefix, const std::string& base);
+
+// The ternary slice of a mixture fit: components axes[0..2] (0-based) are plotted, the others
+// held at their pseudocomponent values in `point`, the process factors at its coded values.
+struct MixtureSlice {
+  std::array<int, 3> axes = {0, 1, 2};
+  Eigen::VectorXd point = {};  // q pseudocomponents (the plotted three unused), r coded factors
+  double share = 1;            // 1 - the held pseudocomponents: the plotted three's sum
+};
+// --axes i,j,k (1-based components; "1,2", the fit command's default, means 1,2,3) and --at
+// (q fractions then r process values, actual units; the plotted components' values are
+// ignored). Default: the held components at the pseudocomponent centroid 1/q, the process
+// factors at their centres. InvalidArgument for fewer than 3 components, a bad axis, a held
+// pseudocomponent outside [0, 1] or held ones summing to 1 or more.
+absl::StatusOr<MixtureSlice> MakeMixtureSlice(const Study& study, const PseudoComponents& pc,
+                                              const std::string& axes, const std::string& at);
+// Ternary contour of a mixture fit over the slice; `coordinates` are the runs' pseudocomponents
+// and coded process factors (marked on the slice where the held values match, else projected).
+absl::StatusOr<plot::FigureContents> DrawMixtureContour(
+    const Study& study, const PseudoComponents& pc, const MixtureFit& fit,
+    const ResponseSpec& response, const Eigen::MatrixXd& coordinates, const MixtureSlice& slice,
+    const std::string& path);
 
 // "figure: PATH" and the caption, indented.
 void PrintFigure(std::ostream& out, const plot::FigureContents& figure);

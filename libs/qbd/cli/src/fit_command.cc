@@ -17,6 +17,7 @@
 #include "absl/strings/str_join.h"
 #include "blendsim/common/status_macros.h"
 #include "blendsim/qbd/box_cox.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/design_space.h"
 #include "blendsim/qbd/diagnostics.h"
 #include "blendsim/qbd/fit_summary.h"
@@ -55,19 +56,57 @@ struct FitFlags {
   std::string diagnostic_plots;  // file prefix
 };
 
+// A categorical study's model and its equations per level (none for a numeric study).
+struct CategoricalView {
+  const CategoricalModel* model = nullptr;
+  std::vector<LevelEquation> levels = {};
+  std::vector<Factor> numeric_factors = {};
+};
+
+CategoricalView ViewOf(const std::optional<CategoricalModel>& model,
+                       const std::vector<LevelSlice>& slices, size_t response) {
+  CategoricalView v;
+  if (!model) return v;
+  v.model = &*model;
+  for (const LevelSlice& s : slices) v.levels.push_back({s.text, &s.fits[response]});
+  if (!slices.empty()) v.numeric_factors = slices[0].study.factors;
+  return v;
+}
+
 void PrintFit(const Study& study, const ResponseSpec& response, const ResponseSurfaceFit& fit,
-              int digits, const std::vector<std::string>& warnings) {
-  std::cout << "Response " << response.column << ": " << ModelText(fit) << " (coded units), "
+              const CategoricalView& cat, int digits, const std::vector<std::string>& warnings) {
+  std::string model_text = ModelText(fit);
+  if (cat.model != nullptr) {
+    std::vector<std::string> names;
+    for (const Term& t : cat.model->terms) names.push_back(TermName(t));
+    model_text = absl::StrJoin(names, " + ");
+  }
+  std::cout << "Response " << response.column << ": " << model_text << " (coded units), "
             << fit.ols.num_observations << " runs\n";
   std::cout << "coded x_j = (value - centre) / half-range:";
   for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (!study.factor_levels[j].empty()) {
+      std::cout << absl::StrFormat(" x%d = %s {%s}", j + 1, study.factors[j].name,
+                                   absl::StrJoin(study.factor_levels[j], ", "));
+      continue;
+    }
     std::cout << absl::StrFormat(" x%d = %s [%g, %g]", j + 1, study.factors[j].name,
                                  study.factors[j].low, study.factors[j].high);
   }
+  if (cat.model != nullptr) {
+    std::cout << "\ncategorical factors in effect coding: level i of L is e_i, the last level -1 "
+                 "in each of the L - 1 columns (coefficients sum to 0 over the levels)";
+  }
   std::cout << "\n\nCoefficients\n";
   cli::PrintCoefficients(std::cout, fit.coefficients, fit.confidence, digits, /*with_vif=*/true);
-  cli::PrintEquations(std::cout, response.column, fit, study.factors, digits);
-  std::cout << "\nANOVA (Type III partial sums of squares)\n";
+  if (cat.model != nullptr) {
+    cli::PrintLevelEquations(std::cout, response.column, cat.levels, cat.numeric_factors, digits);
+  } else {
+    cli::PrintEquations(std::cout, response.column, fit, study.factors, digits);
+  }
+  std::cout << "\nANOVA (Type III partial sums of squares"
+            << (cat.model != nullptr ? "; a categorical term's columns tested together" : "")
+            << ")\n";
   cli::PrintAnova(std::cout, fit.anova, digits);
   std::cout << "\n";
   cli::PrintStatistics(std::cout, cli::StatisticsRow(fit));
@@ -77,13 +116,21 @@ void PrintFit(const Study& study, const ResponseSpec& response, const ResponseSu
 }
 
 void JsonFit(Json& j, const Study& study, const ResponseSpec& response,
-             const ResponseSurfaceFit& fit, const std::vector<std::string>& warnings) {
+             const ResponseSurfaceFit& fit, const CategoricalView& cat,
+             const std::vector<std::string>& warnings) {
   j.BeginObject().Key("response").String(response.column);
   std::vector<std::string> terms;
-  for (const Term& t : fit.terms) terms.push_back(TermName(t));
+  for (const Term& t : cat.model != nullptr ? cat.model->terms : fit.terms) {
+    terms.push_back(TermName(t));
+  }
   j.Key("terms").Strings(terms).Key("confidence").Number(fit.confidence);
+  if (cat.model != nullptr) j.Key("coding").String("effect");
   cli::JsonCoefficients(j, fit.coefficients);
-  cli::JsonEquations(j, fit, study.factors);
+  if (cat.model != nullptr) {
+    cli::JsonLevelEquations(j, cat.levels, cat.numeric_factors);
+  } else {
+    cli::JsonEquations(j, fit, study.factors);
+  }
   cli::JsonAnova(j, fit.anova);
   cli::JsonStatistics(j, cli::StatisticsRow(fit));
   cli::JsonDiagnostics(j, Diagnose(fit.ols), RunLabels(study.data));
@@ -171,15 +218,13 @@ absl::Status RunOtherFit(const FitFlags& f, const Study& study,
                                                       {f.summary, "--summary"},
                                                       {f.box_cox, "--boxcox"},
                                                       {f.transform != "none", "--transform"},
-                                                      {f.lambda.has_value(), "--lambda"},
-                                                      {!f.plot.empty(), "--plot"},
-                                                      {!f.plot_dir.empty(), "--plot-dir"}};
+                                                      {f.lambda.has_value(), "--lambda"}};
   for (const auto& [given, flag] : unsupported) {
     if (given) {
       return absl::InvalidArgumentError(
           absl::StrCat(flag, " is not available for ", kind,
-                       " fit (it takes --predict, --physical, --confidence, --digits, --json and "
-                       "--diagnostic-plots)"));
+                       " fit (it takes --predict, --physical, --confidence, --digits, --json, "
+                       "--diagnostic-plots, --plot, --plot-dir, --axes and --at)"));
     }
   }
   const FitOutputOptions o{.predict = f.predict,
@@ -187,7 +232,11 @@ absl::Status RunOtherFit(const FitFlags& f, const Study& study,
                            .json = f.json,
                            .confidence = f.choice.confidence,
                            .physical = f.physical,
-                           .diagnostic_plots = f.diagnostic_plots};
+                           .diagnostic_plots = f.diagnostic_plots,
+                           .plot = f.plot,
+                           .plot_dir = f.plot_dir,
+                           .axes = f.axes,
+                           .at = f.at};
   return study.components.empty() ? RunBlockedFit(study, responses, o)
                                   : RunMixtureFit(study, responses, o);
 }
@@ -215,9 +264,27 @@ absl::Status RunFit(const FitFlags& f) {
   if (!study.components.empty() || !study.block_column.empty()) {
     return RunOtherFit(f, study, responses);
   }
-  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
+  const bool categorical = HasCategorical(study);
+  if (categorical) {
+    const std::pair<bool, const char*> unsupported[] = {
+        {f.summary, "--summary (the fit summary compares full polynomial orders)"},
+        {!f.plot.empty(), "--plot (draw one level with `qbd space --fix FACTOR=LEVEL --plot`)"},
+        {!f.plot_dir.empty(),
+         "--plot-dir (draw one level with `qbd space --fix FACTOR=LEVEL "
+         "--plot`)"}};
+    for (const auto& [given, flag] : unsupported) {
+      if (given) return RefuseCategorical(study, flag);
+    }
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyFitCoordinates(study));
   std::vector<Eigen::VectorXd> points;
   for (const std::string& p : f.predict) {
+    if (categorical) {
+      BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+      BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x, ActualPointToPoint(p, study, "--predict"));
+      points.push_back(ToCoordinates(coding, x));
+      continue;
+    }
     BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x, ActualPointToCoded(p, study.factors, "--predict"));
     points.push_back(x);
   }
@@ -228,12 +295,23 @@ absl::Status RunFit(const FitFlags& f) {
   std::vector<std::optional<BoxCoxResult>> box_cox;
   std::vector<ResponseTransform> transforms;
   std::vector<std::optional<StepwiseResult>> selections;
+  std::vector<std::optional<CategoricalModel>> models;
+  std::vector<std::vector<LevelSlice>> slices;
   for (const ResponseSpec& r : responses) {
     BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd observed, study.data.Numeric(r.column));
     std::optional<BoxCoxResult> bc;
     if (f.box_cox || f.transform == "boxcox") {
       BLENDSIM_ASSIGN_OR_RETURN(auto terms,
                                 ParseModel(r.model, static_cast<int>(study.factors.size())));
+      if (categorical) {
+        BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+        auto model = ExpandModel(coding, terms);
+        if (!model.ok()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("response ", r.column, ": ", model.status().message()));
+        }
+        terms = model->columns;
+      }
       auto result = BoxCox(ModelMatrix(terms, coded), observed);
       if (!result.ok()) {
         return absl::InvalidArgumentError(
@@ -252,11 +330,26 @@ absl::Status RunFit(const FitFlags& f) {
       transform = *t;
     }
     BLENDSIM_ASSIGN_OR_RETURN(FittedResponse fitted, FitOne(study, coded, r, f.choice, transform));
-    ResponseSurfaceFit& fit = fitted.fit;
-    selections.push_back(std::move(fitted.stepwise));
     BLENDSIM_ASSIGN_OR_RETURN(cli::RangeChoice range,
                               cli::ResolvePhysicalRange(f.physical, r.column, observed));
-    warnings.push_back(cli::CollectFitWarnings(r.column, fit, study.factors, range, transform));
+    if (categorical) {
+      // Equations (and the range check) at every level; fixed levels do not restrict `fit`.
+      Study every = study;
+      for (FactorConstraint& c : every.constraints) c.level.reset();
+      BLENDSIM_ASSIGN_OR_RETURN(std::vector<LevelSlice> s, LevelSlices(every, {fitted}));
+      slices.push_back(std::move(s));
+      const CategoricalView view = ViewOf(fitted.categorical, slices.back(), 0);
+      warnings.push_back(cli::CollectCategoricalFitWarnings(r.column, fitted.fit, study.factors,
+                                                            view.levels, view.numeric_factors,
+                                                            range, transform));
+    } else {
+      slices.emplace_back();
+      warnings.push_back(
+          cli::CollectFitWarnings(r.column, fitted.fit, study.factors, range, transform));
+    }
+    ResponseSurfaceFit& fit = fitted.fit;
+    selections.push_back(std::move(fitted.stepwise));
+    models.push_back(std::move(fitted.categorical));
     ranges.push_back(range);
     box_cox.push_back(bc);
     transforms.push_back(transform);
@@ -271,8 +364,9 @@ absl::Status RunFit(const FitFlags& f) {
   if (f.json) j.BeginObject().Key("fits").BeginArray();
   for (size_t i = 0; i < fits.size(); ++i) {
     const ResponseSurfaceFit& fit = fits[i];
+    const CategoricalView view = ViewOf(models[i], slices[i], 0);
     if (f.json) {
-      JsonFit(j, study, responses[i], fit, warnings[i]);
+      JsonFit(j, study, responses[i], fit, view, warnings[i]);
       if (f.summary) cli::JsonFitSummary(j, summaries[i], {});
       if (selections[i]) JsonStepwise(j, *selections[i]);
       if (box_cox[i]) cli::JsonBoxCox(j, *box_cox[i]);
@@ -297,7 +391,7 @@ absl::Status RunFit(const FitFlags& f) {
       } else if (box_cox[i]) {
         std::cout << "\n";
       }
-      PrintFit(study, responses[i], fit, f.digits, warnings[i]);
+      PrintFit(study, responses[i], fit, view, f.digits, warnings[i]);
     }
     const ResponseTransform& tr = transforms[i];
     if (!points.empty() && !f.json) {
@@ -388,7 +482,9 @@ void AddFitCommand(CLI::App* qbd, int* exit_code) {
   cmd->add_option("--model", f->model,
                   "linear | 2fi | quadratic | term list such as x1,x2,x3,x1x2,x2x3");
   AddFitChoice(cmd, &f->choice);
-  cmd->add_option("--predict", f->predict, "predict at v1,v2,... (actual units); repeatable");
+  cmd->add_option("--predict", f->predict,
+                  "predict at v1,v2,... or NAME=VALUE,... (actual units; a categorical factor's "
+                  "level by name); repeatable");
   cmd->add_option("--digits", f->digits, "decimals for estimates and sums of squares");
   cmd->add_option("--axes", f->axes, "factors of the contour plot, e.g. 1,2");
   cmd->add_option("--at", f->at, "values of all factors for the plot slice (actual units)");

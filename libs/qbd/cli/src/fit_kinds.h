@@ -26,6 +26,10 @@ struct FitOutputOptions {
   double confidence = 0.95;
   std::vector<std::string> physical;  // COLUMN:LOW:HIGH
   std::string diagnostic_plots;       // file prefix; empty = none
+  std::string plot;                   // --plot FILE: the first response's contour; empty = none
+  std::string plot_dir;               // --plot-dir DIR: every response's figures; empty = none
+  std::string axes;                   // --axes: factors (blocked) or components (mixture)
+  std::string at;                     // --at: the slice, actual units
 };
 
 // Prints each response's result, in text (a blank line between) or as {"fits": [...]}, then
@@ -56,15 +60,19 @@ absl::Status EmitFitResults(const std::vector<ResponseSpec>& responses,
   return absl::OkStatus();
 }
 
-// Scheffé model per response: `model` is linear, quadratic (default) or special-cubic, or a
-// term list over components x1..xq and process factors z1..zr (x1,x2,x3,x1x2,x1z1). The
+// Scheffé model per response (text and JSON also give the equation in actual component
+// fractions, ActualComponentEquation): `model` is linear, quadratic (default) or special-cubic, or
+// a term list over components x1..xq and process factors z1..zr (x1,x2,x3,x1x2,x1z1). The
 // components are fitted in L-pseudocomponents; a run whose fractions do not sum to 1 (1e-6) or
-// leave a component's bounds is refused with its row.
+// leave a component's bounds is refused with its row. Figures: the ternary contour of the
+// components --axes i,j,k (default 1,2,3; the others held at --at or the centroid, process
+// factors at --at or their centre) and, with --plot-dir, the diagnostic plots.
 absl::Status RunMixtureFit(const Study& study, const std::vector<ResponseSpec>& responses,
                            const FitOutputOptions& options);
 
 // Response surface in coded units plus a block effect; the block column may hold any labels
-// (numbered in order of first appearance).
+// (numbered in order of first appearance). Figures: those of a response-surface fit (contour,
+// surface, perturbation, interaction, diagnostics) of the average block's surface.
 absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& responses,
                            const FitOutputOptions& options);
 

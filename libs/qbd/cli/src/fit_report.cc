@@ -377,36 +377,104 @@ std::vector<std::string> CollectFitWarnings(const std::string& response,
       factors, range, transform);
 }
 
-std::vector<std::string> CollectFitWarnings(
-    const std::string& response, const FitStatistics& statistics,
-    const std::function<double(const Eigen::VectorXd&)>& predict,
-    const std::vector<Factor>& factors, const RangeChoice& range,
-    const ResponseTransform& transform) {
-  std::vector<std::string> w = FitWarnings(statistics);
-  for (size_t j = 0; j < factors.size(); ++j) {
-    if (factors[j].name == response) {
-      w.push_back(absl::StrCat("the response ", response, " is also factor x", j + 1));
-    }
-  }
+namespace {
+
+// The mean prediction's extremes over the factor box outside the physical range (or where no
+// response maps to them), located in actual units followed by `where`.
+void RangeWarnings(const std::string& response,
+                   const std::function<double(const Eigen::VectorXd&)>& predict,
+                   const std::vector<Factor>& factors, const RangeChoice& range,
+                   const ResponseTransform& transform, const std::string& where,
+                   std::vector<std::string>* w) {
   const PredictionExtremes e = PredictionExtremesInBox(predict, static_cast<int>(factors.size()));
   auto at = [&](const Eigen::VectorXd& coded) {
     std::vector<std::string> v;
     const Eigen::MatrixXd actual = CodedToActual(coded.transpose(), factors);
     for (Eigen::Index j = 0; j < actual.cols(); ++j)
       v.push_back(absl::StrFormat("%g", actual(0, j)));
-    return absl::StrCat("at ", absl::StrJoin(v, ","), " inside the factor box");
+    return absl::StrCat("at ", absl::StrJoin(v, ","), where, " inside the factor box");
   };
   for (const auto& [value, coded] : {std::pair{e.min, e.coded_min}, {e.max, e.coded_max}}) {
     const double y = transform.Inverse(value);
     if (std::isnan(y)) {
-      w.push_back(absl::StrFormat("transformed %s predicted %.4g %s, which no %s maps to", response,
-                                  value, at(coded), response));
+      w->push_back(absl::StrFormat("transformed %s predicted %.4g %s, which no %s maps to",
+                                   response, value, at(coded), response));
       continue;
     }
     const std::string v = RangeViolation(response, y, range, at(coded));
-    if (!v.empty()) w.push_back(v);
+    if (!v.empty()) w->push_back(v);
+  }
+}
+
+void FactorIsResponse(const std::string& response, const std::vector<Factor>& factors,
+                      std::vector<std::string>* w) {
+  for (size_t j = 0; j < factors.size(); ++j) {
+    if (factors[j].name == response) {
+      w->push_back(absl::StrCat("the response ", response, " is also factor x", j + 1));
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> CollectFitWarnings(
+    const std::string& response, const FitStatistics& statistics,
+    const std::function<double(const Eigen::VectorXd&)>& predict,
+    const std::vector<Factor>& factors, const RangeChoice& range,
+    const ResponseTransform& transform) {
+  std::vector<std::string> w = FitWarnings(statistics);
+  FactorIsResponse(response, factors, &w);
+  RangeWarnings(response, predict, factors, range, transform, "", &w);
+  return w;
+}
+
+std::vector<std::string> CollectCategoricalFitWarnings(
+    const std::string& response, const ResponseSurfaceFit& fit, const std::vector<Factor>& factors,
+    const std::vector<LevelEquation>& levels, const std::vector<Factor>& numeric_factors,
+    const RangeChoice& range, const ResponseTransform& transform) {
+  std::vector<std::string> w = FitWarnings(StatisticsOf(fit));
+  FactorIsResponse(response, factors, &w);
+  for (const LevelEquation& l : levels) {
+    const ResponseSurfaceFit* level = l.fit;
+    if (numeric_factors.empty()) {  // a constant per level
+      const double y = transform.Inverse(level->ols.coefficients(0));
+      const std::string v = RangeViolation(response, y, range, "at " + l.levels);
+      if (!v.empty()) w.push_back(v);
+      continue;
+    }
+    RangeWarnings(
+        response, [level](const Eigen::VectorXd& x) { return PredictMean(*level, x); },
+        numeric_factors, range, transform, absl::StrCat(" (", l.levels, ")"), &w);
   }
   return w;
+}
+
+void PrintLevelEquations(std::ostream& out, const std::string& response,
+                         const std::vector<LevelEquation>& levels,
+                         const std::vector<Factor>& numeric_factors, int digits) {
+  out << "\nEquations per level (effect coding: a categorical factor's coefficients are its "
+         "levels' deviations from their mean)\n";
+  for (const LevelEquation& l : levels) {
+    out << "at " << l.levels << ":\n  coded:  " << response << " = "
+        << EquationText(l.fit->coefficients, digits) << "\n  actual: " << response << " = "
+        << ActualEquationText(ActualUnitsEquation(*l.fit, numeric_factors), numeric_factors, 6)
+        << "\n";
+  }
+}
+
+void JsonLevelEquations(Json& j, const std::vector<LevelEquation>& levels,
+                        const std::vector<Factor>& numeric_factors) {
+  j.Key("level_equations").BeginArray();
+  for (const LevelEquation& l : levels) {
+    j.BeginObject().Key("levels").String(l.levels).Key("coded").BeginArray();
+    for (const CoefficientRow& c : l.fit->coefficients) {
+      j.BeginObject().Key("term").String(c.term).Key("coefficient").Number(c.estimate).EndObject();
+    }
+    j.EndArray();
+    JsonEquations(j, *l.fit, numeric_factors);
+    j.EndObject();
+  }
+  j.EndArray();
 }
 
 void PrintBoxCox(std::ostream& out, const std::string& response, const BoxCoxResult& r) {

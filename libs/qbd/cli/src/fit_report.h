@@ -65,6 +65,20 @@ void PrintEquations(std::ostream& out, const std::string& response, const Respon
                     const std::vector<Factor>& factors, int digits);
 void JsonEquations(Json& j, const ResponseSurfaceFit& fit, const std::vector<Factor>& factors);
 
+// A categorical study's fit at one combination of levels ("material = M1") as a polynomial in
+// the numeric factors (LevelFit): Design-Expert's equation per level.
+struct LevelEquation {
+  std::string levels;
+  const ResponseSurfaceFit* fit = nullptr;  // not owned
+};
+// Per level: the coded and the actual-units equation over the numeric factors.
+void PrintLevelEquations(std::ostream& out, const std::string& response,
+                         const std::vector<LevelEquation>& levels,
+                         const std::vector<Factor>& numeric_factors, int digits);
+// "level_equations": [{"levels", "coded": [{"term", "coefficient"}], "actual_equation"}].
+void JsonLevelEquations(Json& j, const std::vector<LevelEquation>& levels,
+                        const std::vector<Factor>& numeric_factors);
+
 // Design-Expert's Fit Summary tables and the suggested order.
 void PrintFitSummary(std::ostream& out, const std::string& response, const FitSummary& s,
                      const FitSummaryOptions& options, int digits);
@@ -97,6 +111,12 @@ std::vector<std::string> CollectFitWarnings(
     const std::function<double(const Eigen::VectorXd&)>& predict,
     const std::vector<Factor>& factors, const RangeChoice& range,
     const ResponseTransform& transform);
+// The same for a categorical study: the statistics of the whole fit, a factor used as the
+// response, and the physical-range check over the numeric factors' box at every level.
+std::vector<std::string> CollectCategoricalFitWarnings(
+    const std::string& response, const ResponseSurfaceFit& fit, const std::vector<Factor>& factors,
+    const std::vector<LevelEquation>& levels, const std::vector<Factor>& numeric_factors,
+    const RangeChoice& range, const ResponseTransform& transform);
 void PrintWarnings(std::ostream& out, const std::vector<std::string>& warnings);
 
 // One response's fit of a kind beside the response surface (blocked, mixture) with what is

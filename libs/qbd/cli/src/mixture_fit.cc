@@ -2,6 +2,7 @@
 // designs").
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@
 #include "blendsim/qbd/diagnostics.h"
 #include "blendsim/qbd/fit_warnings.h"
 #include "blendsim/qbd/mixture_design.h"
+#include "blendsim/qbd/plot.h"
+#include "figures.h"
 #include "fit_kinds.h"
 #include "fit_report.h"
 #include "json.h"
@@ -213,6 +216,28 @@ absl::StatusOr<Eigen::VectorXd> PredictionPoint(const Study& study, const Mixtur
   return x;
 }
 
+// The fit in actual component fractions (ActualComponentEquation), terms named by the
+// components: "-30.8 api + 160 api*filler".
+std::vector<CoefficientRow> ActualEquationRows(const Study& study, const PseudoComponents& pc,
+                                               const MixtureFit& fit) {
+  const int q = fit.num_components;
+  Eigen::VectorXd b(fit.coefficients.size());
+  for (size_t t = 0; t < fit.coefficients.size(); ++t) b(t) = fit.coefficients[t].estimate;
+  std::vector<CoefficientRow> rows;
+  for (const MixtureMonomial& m : ActualComponentEquation(fit.terms, b, q, pc)) {
+    std::vector<std::string> names;
+    for (size_t j = 0; j < m.term.powers.size(); ++j) {
+      if (m.term.powers[j] == 0) continue;
+      std::string name =
+          static_cast<int>(j) < q ? study.components[j].name : absl::StrCat("z", j + 1 - q);
+      if (m.term.powers[j] > 1) absl::StrAppend(&name, "^", m.term.powers[j]);
+      names.push_back(name);
+    }
+    rows.push_back(CoefficientRow{.term = absl::StrJoin(names, "*"), .estimate = m.coefficient});
+  }
+  return rows;
+}
+
 void PrintMixtureFit(const Study& study, const ResponseSpec& response, const MixtureData& d,
                      const MixtureResult& m, const FitOutputOptions& o) {
   const MixtureFit& fit = m.fit;
@@ -245,6 +270,14 @@ void PrintMixtureFit(const Study& study, const ResponseSpec& response, const Mix
                     /*with_vif=*/false);
   std::cout << "\nEquation in L-pseudocomponents:\n  " << response.column << " = "
             << EquationText(fit.coefficients, o.digits) << "\n";
+  if (d.pc.range < 1 - 1e-12) {
+    std::cout << "\nEquation in actual component fractions (x'_i = (x_i - L_i) / "
+              << absl::StrFormat("%.6g", d.pc.range)
+              << " substituted, constants multiplied by sum x_i = 1"
+              << (study.factors.empty() ? "" : "; process factors coded") << "):\n  "
+              << response.column << " = "
+              << EquationText(ActualEquationRows(study, d.pc, fit), o.digits) << "\n";
+  }
   std::cout << "\nANOVA (Linear Mixture: b_1 = ... = b_q given the other terms; other terms "
                "Type III)\n";
   PrintAnova(std::cout, fit.anova, o.digits);
@@ -266,7 +299,49 @@ void JsonMixtureFit(Json& j, const Study& study, const ResponseSpec& response, c
     j.Key("lower").Number(d.pc.lower[i]).Key("upper").Number(d.pc.upper[i]).EndObject();
   }
   j.EndArray().Key("pseudocomponent_range").Number(d.pc.range);
+  j.Key("actual_equation").BeginArray();
+  for (const CoefficientRow& row : ActualEquationRows(study, d.pc, fit)) {
+    j.BeginObject()
+        .Key("term")
+        .String(row.term)
+        .Key("coefficient")
+        .Number(row.estimate)
+        .EndObject();
+  }
+  j.EndArray();
   JsonFitResultTail(j, m, RunLabels(study.data), o.predict);
+}
+
+// --plot: the first response's ternary contour; --plot-dir: each response's contour and its
+// diagnostic plots.
+absl::Status WriteMixtureFigures(const Study& study, const std::vector<ResponseSpec>& responses,
+                                 const MixtureData& d, const std::vector<MixtureResult>& results,
+                                 const FitOutputOptions& o) {
+  if (o.plot.empty() && o.plot_dir.empty()) return absl::OkStatus();
+  BLENDSIM_ASSIGN_OR_RETURN(MixtureSlice slice, MakeMixtureSlice(study, d.pc, o.axes, o.at));
+  std::vector<plot::FigureContents> figures;
+  if (!o.plot.empty()) {
+    BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c,
+                              DrawMixtureContour(study, d.pc, results[0].fit, responses[0],
+                                                 d.coordinates, slice, o.plot));
+    figures.push_back(std::move(c));
+  }
+  if (!o.plot_dir.empty()) {
+    for (size_t i = 0; i < results.size(); ++i) {
+      const std::string base = (std::filesystem::path(o.plot_dir) / responses[i].column).string();
+      BLENDSIM_RETURN_IF_ERROR(WriteDiagnosticPlots(base, responses[i].column, false,
+                                                    results[i].diagnostics, nullptr, o.json));
+      BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c,
+                                DrawMixtureContour(study, d.pc, results[i].fit, responses[i],
+                                                   d.coordinates, slice, base + "-contour.png"));
+      figures.push_back(std::move(c));
+    }
+  }
+  if (!o.json) {
+    std::cout << "\n";
+    for (const plot::FigureContents& c : figures) PrintFigure(std::cout, c);
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -304,10 +379,15 @@ absl::Status RunMixtureFit(const Study& study, const std::vector<ResponseSpec>& 
         [&rs, &o](const Eigen::VectorXd& x) { return Predict(rs, x, o.confidence); }, &m);
     results.push_back(std::move(m));
   }
-  return EmitFitResults<MixtureFit>(
+  if (!o.plot.empty() || !o.plot_dir.empty()) {
+    // Refused before any output: a study the ternary plot cannot draw.
+    BLENDSIM_RETURN_IF_ERROR(MakeMixtureSlice(study, d.pc, o.axes, o.at).status());
+  }
+  BLENDSIM_RETURN_IF_ERROR(EmitFitResults<MixtureFit>(
       responses, results, o,
       [&](Json& j, size_t i) { JsonMixtureFit(j, study, responses[i], d, results[i], o); },
-      [&](size_t i) { PrintMixtureFit(study, responses[i], d, results[i], o); });
+      [&](size_t i) { PrintMixtureFit(study, responses[i], d, results[i], o); }));
+  return WriteMixtureFigures(study, responses, d, results, o);
 }
 
 }  // namespace blendsim::qbd::cli

@@ -41,12 +41,22 @@ struct OptimizeFlags {
   std::string axes = "1,2";
 };
 
-// The fitted responses and their desirability goals.
+// The fitted responses and their desirability goals; with categorical factors the study at
+// each level combination (whose fits the goals of that level use).
 struct Goals {
   Study study;
   std::vector<ResponseSurfaceFit> fits;
   std::vector<ResponseGoal> goals;
+  std::vector<DesirabilitySpec> specs;
+  std::vector<LevelSlice> slices;  // categorical studies only
 };
+
+// The goals on one level's fits (slice.fits must outlive them).
+std::vector<ResponseGoal> SliceGoals(const Goals& g, const LevelSlice& slice) {
+  std::vector<ResponseGoal> goals;
+  for (size_t i = 0; i < g.specs.size(); ++i) goals.push_back({&slice.fits[i], g.specs[i]});
+  return goals;
+}
 
 absl::StatusOr<std::unique_ptr<Goals>> LoadGoals(const StudyFlags& flags, const FitChoice& choice) {
   auto g = std::make_unique<Goals>();
@@ -57,10 +67,20 @@ absl::StatusOr<std::unique_ptr<Goals>> LoadGoals(const StudyFlags& flags, const 
     return absl::InvalidArgumentError(
         "no response goals: give --response COLUMN:MODEL:GOAL:LOWER:UPPER or a --study file");
   }
-  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyFitCoordinates(study));
+  std::vector<FittedResponse> all;
   for (const ResponseSpec& r : study.responses) {
     BLENDSIM_ASSIGN_OR_RETURN(FittedResponse fitted, FitOne(study, coded, r, choice));
-    g->fits.push_back(std::move(fitted.fit));
+    g->fits.push_back(fitted.fit);
+    all.push_back(std::move(fitted));
+  }
+  if (HasCategorical(study)) {
+    BLENDSIM_ASSIGN_OR_RETURN(g->slices, LevelSlices(study, all));
+    if (g->slices[0].study.factors.empty()) {
+      return absl::InvalidArgumentError(
+          "factors: every factor is categorical; optimize and desirability need a numeric factor "
+          "(qbd fit compares the levels)");
+    }
   }
   for (size_t i = 0; i < g->fits.size(); ++i) {
     const ResponseSpec& r = study.responses[i];
@@ -70,7 +90,8 @@ absl::StatusOr<std::unique_ptr<Goals>> LoadGoals(const StudyFlags& flags, const 
     }
     DesirabilitySpec spec{r.column, *r.goal,  r.desirability_lower, r.desirability_upper, r.target,
                           r.weight, r.weight, r.importance};
-    g->goals.push_back({&g->fits[i], spec});
+    g->specs.push_back(spec);
+    if (g->slices.empty()) g->goals.push_back({&g->fits[i], spec});
   }
   return g;
 }
@@ -113,29 +134,140 @@ PlaneResponse OverlayLimits(const ResponseSpec& r, const ResponseSurfaceFit& fit
 
 // The overlay through solution 1 (the other factors at its values) with the solutions shown
 // marked as set points.
-absl::StatusOr<plot::FigureContents> OptimizeOverlay(const OptimizeFlags& f, const Goals& loaded,
-                                                     const std::vector<Optimum>& optima,
-                                                     int shown) {
-  const Study& study = loaded.study;
-  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
+absl::StatusOr<plot::FigureContents> OptimizeOverlay(const OptimizeFlags& f, const Study& study,
+                                                     const Eigen::MatrixXd& coded,
+                                                     const std::vector<ResponseSurfaceFit>& fits,
+                                                     const std::vector<Optimum>& optima, int shown,
+                                                     const std::string& level) {
   BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(study, f.axes, "", 2));
   if (!optima.empty()) grid.fixed = optima[0].coded;
   const bool spec = HasSpec(study);
   std::vector<PlaneResponse> responses;
-  for (size_t i = 0; i < loaded.fits.size(); ++i) {
-    responses.push_back(OverlayLimits(study.responses[i], loaded.fits[i], spec));
+  for (size_t i = 0; i < fits.size(); ++i) {
+    responses.push_back(OverlayLimits(study.responses[i], fits[i], spec));
   }
   PlaneFigure figure;
-  figure.title =
-      absl::StrCat("Overlay", SliceLabel(study, grid), optima.empty() ? "" : " (solution 1)");
+  figure.title = absl::StrCat("Overlay", SliceLabel(study, grid),
+                              level.empty() ? "" : absl::StrCat(", ", level),
+                              optima.empty() ? "" : " (solution 1)");
   figure.limit_kind = spec ? "specification limits" : "desirability bounds (d > 0)";
   for (int s = 0; s < shown; ++s) figure.set_points.push_back(optima[s].coded);
   return DrawOverlay(study, coded, responses, grid, figure, f.plot);
 }
 
+// A categorical study: the numeric factors optimised at every level combination (or the
+// fixed ones); one row per level with its best solution, the best level first.
+absl::Status RunCategoricalOptimize(const OptimizeFlags& f, const Goals& loaded) {
+  const Study& study = loaded.study;
+  struct LevelBest {
+    const LevelSlice* slice = nullptr;
+    Optimum best = {};
+    int distinct = 0;
+  };
+  std::vector<LevelBest> levels;
+  for (const LevelSlice& slice : loaded.slices) {
+    OptimizeOptions o;
+    o.starts = f.starts;
+    o.seed = f.seed;
+    SearchBox(slice.study, &o.lower, &o.upper);
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<Optimum> optima,
+                              OptimizeDesirability(SliceGoals(loaded, slice), o));
+    if (optima.empty()) continue;
+    levels.push_back({&slice, optima[0], static_cast<int>(optima.size())});
+  }
+  std::stable_sort(levels.begin(), levels.end(), [](const LevelBest& a, const LevelBest& b) {
+    return a.best.overall > b.best.overall;
+  });
+  const bool infeasible = levels.empty() || !(levels[0].best.overall > 0);
+  std::vector<std::string> warnings;
+  for (size_t r = 0; r < study.responses.size(); ++r) {
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd observed,
+                              study.data.Numeric(study.responses[r].column));
+    BLENDSIM_ASSIGN_OR_RETURN(
+        cli::RangeChoice range,
+        cli::ResolvePhysicalRange(f.physical, study.responses[r].column, observed));
+    for (const LevelBest& l : levels) {
+      const std::string v = cli::RangeViolation(study.responses[r].column, l.best.responses[r],
+                                                range, absl::StrCat("at ", l.slice->text));
+      if (!v.empty()) warnings.push_back(v);
+    }
+  }
+  const bool spec = HasSpec(study);
+  const std::vector<Factor>& numeric = loaded.slices[0].study.factors;
+  const std::string constraints = ConstraintText(study);
+  if (f.json) {
+    Json j;
+    j.BeginObject().Key("levels").BeginArray();
+    for (const LevelBest& l : levels) {
+      j.BeginObject().Key("levels").String(l.slice->text);
+      j.Key("factors").Strings([&] {
+        std::vector<std::string> names;
+        for (const Factor& fa : numeric) names.push_back(fa.name);
+        return names;
+      }());
+      j.Key("coded").Numbers(l.best.coded);
+      j.Key("actual").Numbers(CodedToActual(l.best.coded.transpose(), numeric).row(0).transpose());
+      j.Key("responses")
+          .Numbers(
+              Eigen::Map<const Eigen::VectorXd>(l.best.responses.data(), l.best.responses.size()));
+      j.Key("desirabilities")
+          .Numbers(Eigen::Map<const Eigen::VectorXd>(l.best.desirabilities.data(),
+                                                     l.best.desirabilities.size()));
+      j.Key("desirability").Number(l.best.overall);
+      if (spec) j.Key("within_spec").Bool(WithinSpec(study, l.best.responses) == "yes");
+      j.EndObject();
+    }
+    j.EndArray().Key("best_levels").String(levels.empty() ? "" : levels[0].slice->text);
+    j.Key("constraints").String(constraints).Key("feasible").Bool(!infeasible);
+    j.Key("warnings").Strings(warnings);
+    std::cout << j.EndObject().str() << "\n";
+  } else {
+    std::cout << "Derringer-Suich desirability, " << f.starts << " starts (seed " << f.seed
+              << ") at each of " << loaded.slices.size()
+              << " level combinations; the best solution per level, best first"
+              << (infeasible ? ": NO SOLUTION, no setting meets every limit" : "") << "\n";
+    if (!constraints.empty()) std::cout << "search box: " << constraints << "\n";
+    std::vector<std::string> header = {"levels"};
+    for (const Factor& fa : numeric) header.push_back(fa.name);
+    for (const ResponseSpec& r : study.responses) header.push_back(r.column);
+    header.push_back("desirability");
+    if (spec) header.push_back("within spec");
+    TextTable t(header);
+    for (const LevelBest& l : levels) {
+      const Eigen::MatrixXd actual = CodedToActual(l.best.coded.transpose(), numeric);
+      std::vector<std::string> row = {l.slice->text};
+      for (Eigen::Index c = 0; c < actual.cols(); ++c) row.push_back(Fixed(actual(0, c), 3));
+      for (double y : l.best.responses) row.push_back(Fixed(y, 3));
+      row.push_back(Fixed(l.best.overall, 4));
+      if (spec) row.push_back(WithinSpec(study, l.best.responses));
+      t.Add(row);
+    }
+    t.Print(std::cout);
+    if (!infeasible) std::cout << "best levels: " << levels[0].slice->text << "\n";
+    cli::PrintWarnings(std::cout, warnings);
+  }
+  if (!f.plot.empty() && !levels.empty()) {
+    const LevelSlice& best = *levels[0].slice;
+    BLENDSIM_ASSIGN_OR_RETURN(
+        plot::FigureContents c,
+        OptimizeOverlay(f, best.study, best.coded, best.fits, {levels[0].best}, 1, best.text));
+    if (!f.json) {
+      std::cout << "\n";
+      PrintFigure(std::cout, c);
+    }
+  }
+  if (infeasible) {
+    return absl::OutOfRangeError(
+        "no factor setting at any level meets every response's limits (best overall "
+        "desirability 0); widen the limits or the factor ranges");
+  }
+  return absl::OkStatus();
+}
+
 absl::Status RunOptimize(const OptimizeFlags& f) {
   if (!f.plot.empty()) BLENDSIM_RETURN_IF_ERROR(plot::CheckPlotPath(f.plot, "--plot"));
   BLENDSIM_ASSIGN_OR_RETURN(std::unique_ptr<Goals> loaded, LoadGoals(f.study, f.choice));
+  if (!loaded->slices.empty()) return RunCategoricalOptimize(f, *loaded);
   const Study& study = loaded->study;
   const std::vector<ResponseGoal>& goals = loaded->goals;
   OptimizeOptions o;
@@ -190,7 +322,9 @@ absl::Status RunOptimize(const OptimizeFlags& f) {
         .Strings(warnings);
     std::cout << j.EndObject().str() << "\n";
     if (!f.plot.empty()) {
-      BLENDSIM_RETURN_IF_ERROR(OptimizeOverlay(f, *loaded, optima, shown).status());
+      BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
+      BLENDSIM_RETURN_IF_ERROR(
+          OptimizeOverlay(f, study, coded, loaded->fits, optima, shown, "").status());
     }
     return infeasible ? no_solution : absl::OkStatus();
   }
@@ -222,7 +356,9 @@ absl::Status RunOptimize(const OptimizeFlags& f) {
   t.Print(std::cout);
   cli::PrintWarnings(std::cout, warnings);
   if (!f.plot.empty()) {
-    BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, OptimizeOverlay(f, *loaded, optima, shown));
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
+    BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c,
+                              OptimizeOverlay(f, study, coded, loaded->fits, optima, shown, ""));
     std::cout << "\n";
     PrintFigure(std::cout, c);
   }
@@ -245,15 +381,44 @@ absl::Status RunDesirability(const DesirabilityFlags& f) {
   Json j;
   if (f.json) j.BeginObject().Key("points").BeginArray();
   for (const std::string& at : f.at) {
-    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x, ActualPointToCoded(at, study.factors, "--at"));
-    const Eigen::VectorXd actual = CodedToActual(x.transpose(), study.factors).row(0).transpose();
+    // With categorical factors: the slice at the point's levels and its numeric coordinates.
+    const LevelSlice* slice = nullptr;
+    std::vector<ResponseGoal> slice_goals;
+    Eigen::VectorXd x;
+    if (!loaded->slices.empty()) {
+      BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd point, ActualPointToPoint(at, study, "--at"));
+      std::vector<int> levels;
+      std::vector<double> numeric;
+      for (size_t k = 0; k < study.factors.size(); ++k) {
+        if (study.factor_levels[k].empty()) {
+          numeric.push_back(point(k));
+        } else {
+          levels.push_back(static_cast<int>(point(k)));
+        }
+      }
+      for (const LevelSlice& s : loaded->slices) {
+        if (s.levels == levels) slice = &s;
+      }
+      if (slice == nullptr) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--at '", at, "': a level that the study's fixed levels exclude"));
+      }
+      slice_goals = SliceGoals(*loaded, *slice);
+      x = Eigen::Map<Eigen::VectorXd>(numeric.data(), static_cast<Eigen::Index>(numeric.size()));
+    } else {
+      BLENDSIM_ASSIGN_OR_RETURN(x, ActualPointToCoded(at, study.factors, "--at"));
+    }
+    const std::vector<Factor>& factors = slice ? slice->study.factors : study.factors;
+    const std::vector<ResponseGoal>& goals = slice ? slice_goals : loaded->goals;
+    const Eigen::VectorXd actual = CodedToActual(x.transpose(), factors).row(0).transpose();
     std::vector<std::string> outside;
     for (int k = 0; k < x.size(); ++k) {
-      if (std::abs(x(k)) > 1 + 1e-9) outside.push_back(study.factors[k].name);
+      if (std::abs(x(k)) > 1 + 1e-9) outside.push_back(factors[k].name);
     }
-    const Optimum d = DesirabilityAt(loaded->goals, x);
+    const Optimum d = DesirabilityAt(goals, x);
     if (f.json) {
       j.BeginObject().Key("at").String(at).Key("coded").Numbers(x).Key("actual").Numbers(actual);
+      if (slice != nullptr) j.Key("levels").String(slice->text);
       j.Key("responses").BeginArray();
       for (size_t r = 0; r < d.responses.size(); ++r) {
         const ResponseSpec& s = study.responses[r];
@@ -266,13 +431,14 @@ absl::Status RunDesirability(const DesirabilityFlags& f) {
       continue;
     }
     std::vector<std::string> point;
-    for (size_t k = 0; k < study.factors.size(); ++k) {
-      point.push_back(absl::StrFormat("%s = %g", study.factors[k].name, actual(k)));
+    for (size_t k = 0; k < factors.size(); ++k) {
+      point.push_back(absl::StrFormat("%s = %g", factors[k].name, actual(k)));
     }
+    if (slice != nullptr) point.push_back(slice->text);
     std::cout << "Desirability at " << absl::StrJoin(point, ", ") << "\n";
     TextTable t({"response", "goal", "lower", "upper", "predicted", "d", "importance"});
     for (size_t r = 0; r < d.responses.size(); ++r) {
-      const DesirabilitySpec& s = loaded->goals[r].spec;
+      const DesirabilitySpec& s = goals[r].spec;
       t.Add({s.name, std::string(GoalName(s.goal)), absl::StrFormat("%g", s.lower),
              absl::StrFormat("%g", s.upper), Fixed(d.responses[r], 4),
              Fixed(d.desirabilities[r], 4), absl::StrFormat("%g", s.importance)});

@@ -30,7 +30,7 @@ namespace {
 struct SpaceFlags {
   StudyFlags study;
   FitChoice choice;
-  std::string axes = "1,2";
+  std::string axes;  // default 1,2; with categorical factors the first two numeric ones
   std::string at;
   int grid = 41;
   std::string bound = "mean";
@@ -78,7 +78,8 @@ absl::StatusOr<plot::FigureContents> SpaceFigure(const SpaceFlags& f, const Stud
                                                  const Eigen::MatrixXd& coded,
                                                  const std::vector<ResponseSurfaceFit>& fits,
                                                  const SliceGrid& grid,
-                                                 const DesignSpaceOptions& ds) {
+                                                 const DesignSpaceOptions& ds,
+                                                 const std::string& level) {
   std::vector<PlaneResponse> responses;
   for (size_t i = 0; i < fits.size(); ++i) {
     const ResponseSpec& r = study.responses[i];
@@ -93,34 +94,27 @@ absl::StatusOr<plot::FigureContents> SpaceFigure(const SpaceFlags& f, const Stud
     figure.set_points.push_back(x);
   }
   if (responses.size() == 1) {
-    figure.title = absl::StrCat(responses[0].label, SliceLabel(study, grid));
+    figure.title = absl::StrCat(responses[0].label, SliceLabel(study, grid),
+                                level.empty() ? "" : ", " + level);
     return DrawContour(study, coded, responses[0], grid, figure, f.plot);
   }
-  figure.title = absl::StrCat("Design space", SliceLabel(study, grid));
+  figure.title =
+      absl::StrCat("Design space", SliceLabel(study, grid), level.empty() ? "" : ", " + level);
   return DrawOverlay(study, coded, responses, grid, figure, f.plot);
 }
 
-absl::Status RunSpace(const SpaceFlags& f) {
-  if (!f.plot.empty()) BLENDSIM_RETURN_IF_ERROR(plot::CheckPlotPath(f.plot, "--plot"));
-  BLENDSIM_ASSIGN_OR_RETURN(Study study, LoadStudy(f.study, ResponseFlagKind::kSpecification));
-  PrintDeprecations(study);
-  if (study.responses.empty()) {
-    return absl::InvalidArgumentError(
-        "no responses: give --response COLUMN:MODEL:LOWER:UPPER or a --study file");
-  }
-  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
-  std::vector<ResponseSurfaceFit> fits;
-  fits.reserve(study.responses.size());
-  for (const ResponseSpec& r : study.responses) {
-    BLENDSIM_ASSIGN_OR_RETURN(FittedResponse fitted, FitOne(study, coded, r, f.choice));
-    fits.push_back(std::move(fitted.fit));
-  }
+// The design space (and with --monte-carlo the operating space) of one study over its numeric
+// factors: text on stdout, or one JSON object into *j. `level` names the categorical levels
+// of the map ("material = M1"; empty for a study without categorical factors).
+absl::Status MapSlice(const SpaceFlags& f, const Study& study, const Eigen::MatrixXd& coded,
+                      const std::vector<ResponseSurfaceFit>& fits, const std::string& axes,
+                      const std::string& at, const std::string& level, Json* out) {
   std::vector<ResponseLimit> limits;
   for (size_t i = 0; i < fits.size(); ++i) {
     limits.push_back({study.responses[i].column, &fits[i], study.responses[i].spec_lower,
                       study.responses[i].spec_upper});
   }
-  BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(study, f.axes, f.at, f.grid));
+  BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(study, axes, at, f.grid));
   const Factor& fx = study.factors[grid.axis_x];
   const Factor& fy = study.factors[grid.axis_y];
   DesignSpaceOptions ds;
@@ -171,9 +165,10 @@ absl::Status RunSpace(const SpaceFlags& f) {
   const Eigen::VectorXd ax = ActualAxis(map.x, fx);
   const Eigen::VectorXd ay = ActualAxis(map.y, fy);
   if (f.json) {
-    Json j;
-    j.BeginObject()
-        .Key("x_factor")
+    Json& j = *out;
+    j.BeginObject();
+    if (!level.empty()) j.Key("levels").String(level);
+    j.Key("x_factor")
         .String(fx.name)
         .Key("y_factor")
         .String(fy.name)
@@ -218,11 +213,11 @@ absl::Status RunSpace(const SpaceFlags& f) {
       j.BeginObject().Key("response").String(l.name).Key("lower").Number(l.lower);
       j.Key("upper").Number(l.upper).EndObject();
     }
-    j.EndArray();
-    std::cout << j.EndObject().str() << "\n";
+    j.EndArray().EndObject();
   } else {
     std::cout << "Design space over " << fx.name << " x " << fy.name
-              << SliceTitle(study.factors, grid) << " (" << f.bound << " bound";
+              << SliceTitle(study.factors, grid) << (level.empty() ? "" : " at " + level) << " ("
+              << f.bound << " bound";
     if (ds.bound != SpaceBound::kMean) std::cout << ", " << f.confidence;
     std::cout << "), " << grid.nx << " x " << grid.ny << " grid\n";
     for (const ResponseLimit& l : limits) {
@@ -242,7 +237,8 @@ absl::Status RunSpace(const SpaceFlags& f) {
     plot::FigureContents figure;
     if (failure) {
       plot::ProbabilityMapPlot pm;
-      pm.title = absl::StrCat("Failure probability", SliceLabel(study, grid));
+      pm.title = absl::StrCat("Failure probability", SliceLabel(study, grid),
+                              level.empty() ? "" : ", " + level);
       pm.scenario = Scenario(f, mc);
       pm.draws = mc.draws;
       pm.x_label = FactorLabel(study, grid.axis_x);
@@ -253,13 +249,85 @@ absl::Status RunSpace(const SpaceFlags& f) {
       pm.limit = mc.failure_limit;
       BLENDSIM_ASSIGN_OR_RETURN(figure, plot::FailureMapPng(pm, f.plot));
     } else {
-      BLENDSIM_ASSIGN_OR_RETURN(figure, SpaceFigure(f, study, coded, fits, grid, ds));
+      BLENDSIM_ASSIGN_OR_RETURN(figure, SpaceFigure(f, study, coded, fits, grid, ds, level));
     }
     if (!f.json) {
       std::cout << "\n";
       PrintFigure(std::cout, figure);
     }
   }
+  return absl::OkStatus();
+}
+
+absl::Status RunSpace(const SpaceFlags& f) {
+  if (!f.plot.empty()) BLENDSIM_RETURN_IF_ERROR(plot::CheckPlotPath(f.plot, "--plot"));
+  BLENDSIM_ASSIGN_OR_RETURN(Study study, LoadStudy(f.study, ResponseFlagKind::kSpecification));
+  PrintDeprecations(study);
+  if (study.responses.empty()) {
+    return absl::InvalidArgumentError(
+        "no responses: give --response COLUMN:MODEL:LOWER:UPPER or a --study file");
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyFitCoordinates(study));
+  std::vector<FittedResponse> fitted;
+  for (const ResponseSpec& r : study.responses) {
+    BLENDSIM_ASSIGN_OR_RETURN(FittedResponse one, FitOne(study, coded, r, f.choice));
+    fitted.push_back(std::move(one));
+  }
+  if (!HasCategorical(study)) {
+    std::vector<ResponseSurfaceFit> fits;
+    for (FittedResponse& r : fitted) fits.push_back(std::move(r.fit));
+    Json j;
+    BLENDSIM_RETURN_IF_ERROR(
+        MapSlice(f, study, coded, fits, f.axes.empty() ? "1,2" : f.axes, f.at, "", &j));
+    if (f.json) std::cout << j.str() << "\n";
+    return absl::OkStatus();
+  }
+  // Categorical factors: one map per level combination (the --fix or --at level only).
+  std::vector<std::optional<int>> only(study.factors.size());
+  std::string at;
+  if (!f.at.empty()) {
+    std::vector<bool> named;
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd point,
+                              ActualPointToPoint(f.at, study, "--at", &named));
+    for (size_t j = 0; j < study.factors.size(); ++j) {
+      if (named[j] && !study.factor_levels[j].empty()) only[j] = static_cast<int>(point(j));
+    }
+    at = NumericPointText(study, point, named);
+  }
+  // The axes are factor numbers x1..xk; the slices number the numeric factors alone.
+  std::vector<int> numeric_number(study.factors.size(), 0);
+  std::vector<int> numeric_factors;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (!study.factor_levels[j].empty()) continue;
+    numeric_factors.push_back(static_cast<int>(j));
+    numeric_number[j] = static_cast<int>(numeric_factors.size());
+  }
+  std::string axes = "1,2";
+  if (!f.axes.empty()) {
+    BLENDSIM_ASSIGN_OR_RETURN(auto ax, ParseAxes(f.axes, static_cast<int>(study.factors.size())));
+    for (int a : {ax.first, ax.second}) {
+      if (!study.factor_levels[a].empty()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--axes: x", a + 1, " (", study.factors[a].name,
+            ") is categorical: it cannot be an axis of the map (a map is drawn per level)"));
+      }
+    }
+    axes = absl::StrCat(numeric_number[ax.first], ",", numeric_number[ax.second]);
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<LevelSlice> slices, LevelSlices(study, fitted, only));
+  if (!f.plot.empty() && slices.size() > 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--plot draws one level combination; the study maps ", slices.size(),
+                     ": fix the categorical factors (--fix FACTOR=LEVEL or --at FACTOR=LEVEL)"));
+  }
+  Json j;
+  if (f.json) j.BeginObject().Key("maps").BeginArray();
+  for (size_t s = 0; s < slices.size(); ++s) {
+    if (!f.json && s > 0) std::cout << "\n";
+    BLENDSIM_RETURN_IF_ERROR(MapSlice(f, slices[s].study, slices[s].coded, slices[s].fits, axes, at,
+                                      slices[s].text, &j));
+  }
+  if (f.json) std::cout << j.EndArray().EndObject().str() << "\n";
   return absl::OkStatus();
 }
 
@@ -272,8 +340,11 @@ void AddSpaceCommand(CLI::App* qbd, int* exit_code) {
   AddStudyFlags(cmd, &f->study, "COLUMN:MODEL:LOWER:UPPER (either limit may be empty); repeatable");
   AddConstraintFlags(cmd, &f->study);
   AddFitChoice(cmd, &f->choice);
-  cmd->add_option("--axes", f->axes, "the two factors of the map, e.g. 1,2");
-  cmd->add_option("--at", f->at, "values of all factors (actual units); default centre");
+  cmd->add_option("--axes", f->axes,
+                  "the two factors of the map, e.g. 1,2 (default: the first two numeric factors)");
+  cmd->add_option("--at", f->at,
+                  "values of all factors (actual units); default centre; a categorical factor's "
+                  "level maps that level only");
   cmd->add_option("--grid", f->grid, "grid points per axis (default 41)");
   cmd->add_option("--bound", f->bound, "mean | confidence | prediction (default mean)");
   cmd->add_option("--interval", f->confidence, "level of the --bound interval (default 0.95)");

@@ -15,11 +15,24 @@
 
 namespace blendsim::qbd::cli {
 
-absl::StatusOr<Factor> ParseFactorFlag(const std::string& text) {
+absl::StatusOr<Factor> ParseFactorFlag(const std::string& text, std::vector<std::string>* levels) {
+  if (const size_t eq = text.find('='); eq != std::string::npos && levels != nullptr) {
+    const std::string column = text.substr(0, eq);
+    *levels = absl::StrSplit(text.substr(eq + 1), ',');
+    if (column.empty() || levels->size() < kMinCategoricalLevels ||
+        levels->size() > kMaxCategoricalLevels) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--factor '", text, "': a categorical factor is COLUMN=LEVEL1,LEVEL2,... with ",
+          kMinCategoricalLevels, " to ", kMaxCategoricalLevels, " levels, e.g. material=A,B,C"));
+    }
+    return Factor{column, -1, 1};
+  }
   const std::vector<std::string> parts = absl::StrSplit(text, ':');
   if (parts.size() != 3 || parts[0].empty()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--factor '", text, "': expected COLUMN:LOW:HIGH, e.g. speed_rpm:15:25"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--factor '", text,
+        "': expected COLUMN:LOW:HIGH, e.g. speed_rpm:15:25, or COLUMN=LEVEL1,LEVEL2,... "
+        "for a categorical factor"));
   }
   BLENDSIM_ASSIGN_OR_RETURN(double low, ParseNumber(parts[1], "--factor " + parts[0] + " low"));
   BLENDSIM_ASSIGN_OR_RETURN(double high, ParseNumber(parts[2], "--factor " + parts[0] + " high"));
@@ -89,13 +102,15 @@ absl::StatusOr<ResponseSpec> ParseResponseFlag(const std::string& text, Response
   return r;
 }
 
-// A number field where present.
+// A number field where present (its range was checked by ValidateFields).
 absl::Status ReadNumber(const YAML::Node& node, const char* key, const std::string& path,
                         double* out) {
   if (!node[key]) return absl::OkStatus();
   BLENDSIM_ASSIGN_OR_RETURN(*out, YamlAs<double>(node[key], absl::StrCat(path, ".", key)));
   return absl::OkStatus();
 }
+
+std::string Quoted(const std::vector<std::string>& values) { return absl::StrJoin(values, ", "); }
 
 // Levenshtein distance (insertions, deletions, substitutions each 1).
 int EditDistance(const std::string& a, const std::string& b) {
@@ -138,6 +153,140 @@ absl::Status CheckKeys(const YAML::Node& node, const std::string& path,
   return absl::OkStatus();
 }
 
+std::string FieldPath(const std::string& path, const std::string& key) {
+  return path.empty() ? key : absl::StrCat(path, ".", key);
+}
+
+absl::Status OutOfRange(const std::string& path, const StudyField& f, const std::string& got) {
+  return absl::InvalidArgumentError(absl::StrCat(
+      path, " must be ", RangeText(f).empty() ? "a finite number" : RangeText(f), ", got ", got));
+}
+
+absl::Status CheckNumber(const YAML::Node& v, const StudyField& f, const std::string& path) {
+  BLENDSIM_ASSIGN_OR_RETURN(double x, YamlAs<double>(v, path));
+  if (!InRange(f, x)) return OutOfRange(path, f, absl::StrFormat("%g", x));
+  return absl::OkStatus();
+}
+
+absl::Status ValidateFields(const YAML::Node& node, const std::string& object,
+                            const std::string& path);
+
+// One field's value against its row: type, choices, length, range, item counts, uniqueness.
+absl::Status ValidateValue(const YAML::Node& v, const StudyField& f, const std::string& p) {
+  switch (f.kind) {
+    case FieldKind::kString: {
+      if (!v.IsScalar()) return absl::InvalidArgumentError(p + " must be a string");
+      BLENDSIM_ASSIGN_OR_RETURN(std::string text, YamlAs<std::string>(v, p));
+      if (!f.choices.empty() &&
+          std::find(f.choices.begin(), f.choices.end(), text) == f.choices.end()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(p, " must be one of ", Quoted(f.choices), ", got '", text, "'"));
+      }
+      if (static_cast<int>(text.size()) < f.min_length) {
+        return absl::InvalidArgumentError(p + " must not be empty");
+      }
+      return absl::OkStatus();
+    }
+    case FieldKind::kNumber:
+      return CheckNumber(v, f, p);
+    case FieldKind::kNumberOrString: {
+      if (!v.IsScalar()) return absl::InvalidArgumentError(p + " must be a number or a level name");
+      double x = 0;
+      if (absl::SimpleAtod(v.as<std::string>(), &x) && !InRange(f, x)) {
+        return OutOfRange(p, f, absl::StrFormat("%g", x));
+      }
+      return absl::OkStatus();
+    }
+    case FieldKind::kNumberPair: {
+      if (!v.IsSequence() || v.size() != 2) {
+        return absl::InvalidArgumentError(p + " must be a list of two numbers [LOW, HIGH]");
+      }
+      for (size_t i = 0; i < 2; ++i) {
+        BLENDSIM_RETURN_IF_ERROR(CheckNumber(v[i], f, absl::StrCat(p, "[", i, "]")));
+      }
+      return absl::OkStatus();
+    }
+    case FieldKind::kObject:
+      return ValidateFields(v, f.object, p);
+    case FieldKind::kStringList:
+    case FieldKind::kObjectList: {
+      const char* what = f.kind == FieldKind::kStringList ? "names" : "entries";
+      if (!v.IsSequence()) {
+        return absl::InvalidArgumentError(absl::StrCat(p, " must be a list of ", what));
+      }
+      const int n = static_cast<int>(v.size());
+      if ((f.min_items > 0 && n < f.min_items) || (f.max_items > 0 && n > f.max_items)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(p, " must list ",
+                         f.max_items > 0 ? absl::StrCat(f.min_items, " to ", f.max_items)
+                                         : absl::StrCat("at least ", f.min_items),
+                         " ", what, ", got ", n));
+      }
+      std::vector<std::string> seen;
+      for (int i = 0; i < n; ++i) {
+        const std::string ip = absl::StrCat(p, "[", i, "]");
+        if (f.kind == FieldKind::kObjectList) {
+          BLENDSIM_RETURN_IF_ERROR(ValidateFields(v[i], f.object, ip));
+          continue;
+        }
+        if (!v[i].IsScalar()) return absl::InvalidArgumentError(ip + " must be a string");
+        const std::string text = v[i].as<std::string>();
+        if (static_cast<int>(text.size()) < f.min_length) {
+          return absl::InvalidArgumentError(ip + " must not be empty");
+        }
+        if (f.unique_items && std::find(seen.begin(), seen.end(), text) != seen.end()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(p, " must be unique: '", text, "' is listed twice"));
+        }
+        seen.push_back(text);
+      }
+      return absl::OkStatus();
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Every field of an object against the schema's table (study_schema.cc): unknown keys, values
+// out of range, and the object's rules (a categorical factor has levels, no low / high).
+absl::Status ValidateFields(const YAML::Node& node, const std::string& object,
+                            const std::string& path) {
+  BLENDSIM_RETURN_IF_ERROR(CheckKeys(node, path, StudyFieldNames(object)));
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    BLENDSIM_RETURN_IF_ERROR(
+        ValidateValue(kv.second, *FindStudyField(object, key), FieldPath(path, key)));
+  }
+  for (const StudyRule& r : StudyRules(object)) {
+    const bool when =
+        node[r.field] && node[r.field].IsScalar() && node[r.field].as<std::string>() == r.value;
+    const std::string condition = absl::StrCat("(", r.field, ": ", r.value, ")");
+    for (const std::string& f : when ? r.then_required : r.else_required) {
+      if (!node[f]) {
+        return absl::InvalidArgumentError(absl::StrCat(FieldPath(path, f), " is missing",
+                                                       when ? absl::StrCat(" ", condition) : ""));
+      }
+    }
+    for (const std::string& f : when ? r.then_forbidden : r.else_forbidden) {
+      if (node[f]) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(FieldPath(path, f), " does not apply ",
+                         when ? absl::StrCat("with ", r.field, ": ", r.value)
+                              : absl::StrCat("unless ", r.field, ": ", r.value)));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// "P.upper must be > lower (L), got U" where both are given and not ordered.
+absl::Status CheckOrdered(double lower, double upper, const std::string& path) {
+  if (std::isfinite(lower) && std::isfinite(upper) && !(upper > lower)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s.upper must be > lower (%g), got %g", path, lower, upper));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ReadGoal(const YAML::Node& node, const std::string& path, ResponseSpec* spec) {
   if (!node["goal"]) return absl::OkStatus();
   BLENDSIM_ASSIGN_OR_RETURN(std::string g, YamlAs<std::string>(node["goal"], path + ".goal"));
@@ -157,6 +306,16 @@ absl::Status ReadDesirabilityFields(const YAML::Node& node, const std::string& p
   BLENDSIM_RETURN_IF_ERROR(ReadNumber(node, "target", path, &spec->target));
   BLENDSIM_RETURN_IF_ERROR(ReadNumber(node, "weight", path, &spec->weight));
   BLENDSIM_RETURN_IF_ERROR(ReadNumber(node, "importance", path, &spec->importance));
+  BLENDSIM_RETURN_IF_ERROR(CheckOrdered(spec->desirability_lower, spec->desirability_upper, path));
+  if (spec->goal == Goal::kTarget) {
+    if (!node["target"])
+      return absl::InvalidArgumentError(path + ".target is missing (goal: target)");
+    if (!(spec->target >= spec->desirability_lower && spec->target <= spec->desirability_upper)) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s.target must be in [lower, upper] = [%g, %g], got %g", path,
+                          spec->desirability_lower, spec->desirability_upper, spec->target));
+    }
+  }
   spec->has_desirability = true;
   return absl::OkStatus();
 }
@@ -178,6 +337,7 @@ absl::Status ReadDesirabilityFields(const YAML::Node& node, const std::string& p
 absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Study* study) {
   BLENDSIM_ASSIGN_OR_RETURN(YAML::Node root, LoadYaml(path));
   BLENDSIM_RETURN_IF_ERROR(CheckKeys(root, path, StudyFieldNames("study")));
+  BLENDSIM_RETURN_IF_ERROR(ValidateFields(root, "study", ""));
   if (const YAML::Node components = root["components"]) {
     if (!components.IsSequence()) {
       return absl::InvalidArgumentError("components must be a list of {column, lower, upper}");
@@ -191,6 +351,7 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
       BLENDSIM_ASSIGN_OR_RETURN(component.name, YamlAs<std::string>(c["column"], cp + ".column"));
       BLENDSIM_RETURN_IF_ERROR(ReadNumber(c, "lower", cp, &component.lower));
       BLENDSIM_RETURN_IF_ERROR(ReadNumber(c, "upper", cp, &component.upper));
+      BLENDSIM_RETURN_IF_ERROR(CheckOrdered(component.lower, component.upper, cp));
       study->components.push_back(component);
     }
   }
@@ -214,9 +375,44 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
       if (!name) return absl::InvalidArgumentError(fp + ".column is missing");
       Factor factor;
       BLENDSIM_ASSIGN_OR_RETURN(factor.name, YamlAs<std::string>(name, fp + ".column"));
+      for (size_t e = 0; e < study->factors.size(); ++e) {
+        if (study->factors[e].name == factor.name) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(fp, ".column '", factor.name, "' is also factors[", e, "].column"));
+        }
+      }
+      std::vector<std::string> levels;
+      FactorConstraint c;
+      if (f["levels"]) {  // type: categorical (ValidateFields checked the pairing)
+        BLENDSIM_ASSIGN_OR_RETURN(levels,
+                                  YamlAs<std::vector<std::string>>(f["levels"], fp + ".levels"));
+        factor.low = -1;
+        factor.high = 1;
+        if (f["fixed"]) {
+          BLENDSIM_ASSIGN_OR_RETURN(std::string level,
+                                    YamlAs<std::string>(f["fixed"], fp + ".fixed"));
+          if (std::find(levels.begin(), levels.end(), level) == levels.end()) {
+            return absl::InvalidArgumentError(absl::StrCat(fp, ".fixed must be one of the levels ",
+                                                           Quoted(levels), ", got '", level, "'"));
+          }
+          c.level = level;
+        }
+        study->factors.push_back(factor);
+        study->constraints.push_back(c);
+        study->factor_levels.push_back(levels);
+        std::string label;
+        if (f["label"]) {
+          BLENDSIM_ASSIGN_OR_RETURN(label, YamlAs<std::string>(f["label"], fp + ".label"));
+        }
+        study->factor_labels.push_back(label);
+        continue;
+      }
       BLENDSIM_ASSIGN_OR_RETURN(factor.low, YamlAs<double>(f["low"], fp + ".low"));
       BLENDSIM_ASSIGN_OR_RETURN(factor.high, YamlAs<double>(f["high"], fp + ".high"));
-      FactorConstraint c;
+      if (!(factor.high > factor.low)) {
+        return absl::InvalidArgumentError(
+            absl::StrFormat("%s.high must be > low (%g), got %g", fp, factor.low, factor.high));
+      }
       if (f["fixed"]) {
         BLENDSIM_ASSIGN_OR_RETURN(double v, YamlAs<double>(f["fixed"], fp + ".fixed"));
         c.fixed = v;
@@ -235,6 +431,7 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
       study->factors.push_back(factor);
       study->constraints.push_back(c);
       study->factor_labels.push_back(label);
+      study->factor_levels.push_back(levels);
     }
   }
   if (const YAML::Node responses = root["responses"]) {
@@ -267,6 +464,7 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
         BLENDSIM_RETURN_IF_ERROR(CheckKeys(s, sp, StudyFieldNames("specification")));
         BLENDSIM_RETURN_IF_ERROR(ReadNumber(s, "lower", sp, &spec.spec_lower));
         BLENDSIM_RETURN_IF_ERROR(ReadNumber(s, "upper", sp, &spec.spec_upper));
+        BLENDSIM_RETURN_IF_ERROR(CheckOrdered(spec.spec_lower, spec.spec_upper, sp));
       }
       if (const YAML::Node d = r["desirability"]) {
         const std::string dp = rp + ".desirability";
@@ -314,6 +512,14 @@ absl::Status ValidateConstraints(const Study& study) {
     const Factor& f = study.factors[j];
     const FactorConstraint& c = study.constraints[j];
     const std::string path = absl::StrCat("factors[", j, "] (", f.name, ")");
+    if (!study.factor_levels[j].empty()) {
+      if (c.fixed || c.range) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(path, " is categorical: fix it at a level (one of ",
+                         Quoted(study.factor_levels[j]), "); it has no numeric value or range"));
+      }
+      continue;
+    }
     auto inside = [&](double v) { return v >= f.low - 1e-12 && v <= f.high + 1e-12; };
     if (c.fixed && c.range) {
       return absl::InvalidArgumentError(path + ": give fixed or range, not both");
@@ -400,12 +606,15 @@ absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind) 
     study.factors.clear();
     study.constraints.clear();
     study.factor_labels.clear();
+    study.factor_levels.clear();
   }
   for (const std::string& f : flags.factors) {
-    BLENDSIM_ASSIGN_OR_RETURN(Factor factor, ParseFactorFlag(f));
+    std::vector<std::string> levels;
+    BLENDSIM_ASSIGN_OR_RETURN(Factor factor, ParseFactorFlag(f, &levels));
     study.factors.push_back(factor);
     study.constraints.emplace_back();
     study.factor_labels.emplace_back();
+    study.factor_levels.push_back(levels);
   }
   if (!flags.responses.empty()) study.responses.clear();
   for (const std::string& r : flags.responses) {
@@ -426,6 +635,12 @@ absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind) 
         ": mixture and blocked studies are fitted by `qbd fit` only; optimize, desirability, "
         "space and par take process factors without blocks"));
   }
+  if (HasCategorical(study) && (!study.components.empty() || !study.block_column.empty())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(study.components.empty() ? "blocks" : "components",
+                     ": categorical factors are not provided in mixture and blocked fits; give "
+                     "numeric process factors"));
+  }
   if (!study.components.empty() && !study.block_column.empty()) {
     return absl::InvalidArgumentError(
         "blocks: a blocked mixture fit is not provided; give components or blocks, not both");
@@ -437,6 +652,7 @@ absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind) 
     return absl::InvalidArgumentError("no factors: give --factor COLUMN:LOW:HIGH for each factor");
   }
   if (!study.factors.empty()) BLENDSIM_RETURN_IF_ERROR(ValidateFactors(study.factors));
+  BLENDSIM_RETURN_IF_ERROR(StudyCoding(study).status());
   if (!study.components.empty()) {
     auto pc = LPseudoComponents(study.components);
     if (!pc.ok()) return pc.status();
@@ -448,8 +664,14 @@ absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind) 
           absl::StrCat("--fix '", text, "': expected COLUMN=VALUE, e.g. time_min=24"));
     }
     BLENDSIM_ASSIGN_OR_RETURN(int j, FindFactor(study.factors, p[0], "--fix"));
+    if (!study.factor_levels[j].empty()) {
+      const ModelFactor mf{study.factors[j].name, study.factor_levels[j]};
+      BLENDSIM_RETURN_IF_ERROR(LevelIndex(mf, p[1], "--fix").status());
+      study.constraints[j] = FactorConstraint{.level = p[1]};
+      continue;
+    }
     BLENDSIM_ASSIGN_OR_RETURN(double v, ParseNumber(p[1], "--fix " + p[0]));
-    study.constraints[j] = FactorConstraint{v, std::nullopt};
+    study.constraints[j] = FactorConstraint{.fixed = v};
   }
   for (const std::string& text : flags.ranges) {
     const std::vector<std::string> p = absl::StrSplit(text, absl::ByAnyChar("=:"));
@@ -460,7 +682,7 @@ absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind) 
     BLENDSIM_ASSIGN_OR_RETURN(int j, FindFactor(study.factors, p[0], "--range"));
     BLENDSIM_ASSIGN_OR_RETURN(double lo, ParseNumber(p[1], "--range " + p[0] + " low"));
     BLENDSIM_ASSIGN_OR_RETURN(double hi, ParseNumber(p[2], "--range " + p[0] + " high"));
-    study.constraints[j] = FactorConstraint{std::nullopt, std::make_pair(lo, hi)};
+    study.constraints[j] = FactorConstraint{.range = std::make_pair(lo, hi)};
   }
   BLENDSIM_RETURN_IF_ERROR(ValidateConstraints(study));
   BLENDSIM_ASSIGN_OR_RETURN(study.data, ReadCsv(data_path));
@@ -471,7 +693,64 @@ void PrintDeprecations(const Study& study) {
   for (const std::string& d : study.deprecations) std::cerr << "WARNING: " << d << "\n";
 }
 
+absl::Status RefuseCategorical(const Study& study, const std::string& what) {
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (study.factor_levels[j].empty()) continue;
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, ": factors[", j, "] (", study.factors[j].name,
+                     ") is categorical; this takes numeric factors only (fit, optimize, "
+                     "desirability and space take categorical factors)"));
+  }
+  return absl::OkStatus();
+}
+
+bool HasCategorical(const Study& study) {
+  return std::any_of(study.factor_levels.begin(), study.factor_levels.end(),
+                     [](const std::vector<std::string>& l) { return !l.empty(); });
+}
+
+absl::StatusOr<FactorCoding> StudyCoding(const Study& study) {
+  std::vector<ModelFactor> factors;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    factors.push_back({study.factors[j].name, study.factor_levels[j]});
+  }
+  return MakeFactorCoding(std::move(factors));
+}
+
+absl::StatusOr<Eigen::MatrixXd> StudyPoints(const Study& study) {
+  const size_t n = study.data.rows.size();
+  Eigen::MatrixXd points(n, study.factors.size());
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    const Factor& f = study.factors[j];
+    const std::vector<std::string>& levels = study.factor_levels[j];
+    if (levels.empty()) {
+      BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd v, study.data.Numeric(f.name));
+      points.col(j) = ActualToCoded(v, {f});
+      continue;
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::string> text, study.data.Text(f.name));
+    for (size_t i = 0; i < n; ++i) {
+      const auto it = std::find(levels.begin(), levels.end(), text[i]);
+      if (it == levels.end()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(study.data.source, " row ", i + 1, ": ", f.name, " '", text[i],
+                         "' is not one of its levels ", Quoted(levels)));
+      }
+      points(i, j) = static_cast<double>(it - levels.begin());
+    }
+  }
+  return points;
+}
+
+absl::StatusOr<Eigen::MatrixXd> StudyFitCoordinates(const Study& study) {
+  if (!HasCategorical(study)) return StudyCoded(study);
+  BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd points, StudyPoints(study));
+  return DesignCoordinates(coding, points);
+}
+
 absl::StatusOr<Eigen::MatrixXd> StudyCoded(const Study& study) {
+  BLENDSIM_RETURN_IF_ERROR(RefuseCategorical(study, "factors"));
   Eigen::MatrixXd actual(study.data.rows.size(), study.factors.size());
   for (size_t j = 0; j < study.factors.size(); ++j) {
     BLENDSIM_ASSIGN_OR_RETURN(actual.col(j), study.data.Numeric(study.factors[j].name));
@@ -529,6 +808,23 @@ absl::StatusOr<FittedResponse> FitOne(const Study& study, const Eigen::MatrixXd&
   auto with_column = [&](const absl::Status& s) {
     return absl::Status(s.code(), absl::StrCat("response ", response.column, ": ", s.message()));
   };
+  if (HasCategorical(study)) {
+    const char* selection = !choice.stepwise.empty() ? "--stepwise"
+                            : choice.eliminate > 0   ? "--eliminate"
+                                                     : nullptr;
+    if (selection != nullptr) {
+      return RefuseCategorical(study,
+                               absl::StrCat(selection,
+                                            " (stepwise selection tests one column per term; give "
+                                            "the model with --model)"));
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+    auto model = ExpandModel(coding, *terms);
+    if (!model.ok()) return with_column(model.status());
+    auto fit = FitCategorical(*model, coded, y, FitOptions{choice.confidence});
+    if (!fit.ok()) return with_column(fit.status());
+    return FittedResponse{std::move(*fit), std::nullopt, std::move(*model)};
+  }
   StepwiseOptions o;
   o.fit = FitOptions{choice.confidence};
   o.hierarchical = !choice.no_hierarchy;
@@ -617,6 +913,141 @@ absl::StatusOr<Eigen::VectorXd> ActualPointToCoded(const std::string& text,
   return Eigen::VectorXd(ActualToCoded(row, factors).row(0).transpose());
 }
 
+absl::StatusOr<Eigen::VectorXd> ActualPointToPoint(const std::string& text, const Study& study,
+                                                   const std::string& flag,
+                                                   std::vector<bool>* named) {
+  const std::vector<Factor>& factors = study.factors;
+  const int k = static_cast<int>(factors.size());
+  Eigen::VectorXd point(k);
+  std::vector<bool> seen(k, false);
+  auto value = [&](int j, const std::string& v) -> absl::Status {
+    const std::string item = std::string(absl::StripAsciiWhitespace(v));
+    if (study.factor_levels[j].empty()) {
+      BLENDSIM_ASSIGN_OR_RETURN(double a, ParseNumber(item, flag + " " + factors[j].name));
+      point(j) = ToCoded(a, factors[j]);
+    } else {
+      const ModelFactor mf{factors[j].name, study.factor_levels[j]};
+      BLENDSIM_ASSIGN_OR_RETURN(int level, LevelIndex(mf, item, flag));
+      point(j) = level;
+    }
+    seen[j] = true;
+    return absl::OkStatus();
+  };
+  if (text.find('=') != std::string::npos) {
+    for (absl::string_view item : absl::StrSplit(text, ',')) {
+      const std::vector<std::string> p = absl::StrSplit(item, '=');
+      if (p.size() != 2) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(flag, " '", text, "': expected NAME=VALUE,... or v1,v2,..."));
+      }
+      BLENDSIM_ASSIGN_OR_RETURN(
+          int j, FindFactor(factors, std::string(absl::StripAsciiWhitespace(p[0])), flag));
+      if (seen[j]) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(flag, ": ", factors[j].name, " given twice"));
+      }
+      BLENDSIM_RETURN_IF_ERROR(value(j, p[1]));
+    }
+  } else {
+    const std::vector<std::string> v = absl::StrSplit(text, ',');
+    if (static_cast<int>(v.size()) != k) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          flag, " '", text, "': give ", k,
+          " comma-separated values (actual units; a level name for a categorical factor)"));
+    }
+    for (int j = 0; j < k; ++j) BLENDSIM_RETURN_IF_ERROR(value(j, v[j]));
+  }
+  for (int j = 0; j < k; ++j) {
+    if (seen[j]) continue;
+    if (!study.factor_levels[j].empty() && named == nullptr) {
+      return absl::InvalidArgumentError(absl::StrCat(flag, " '", text, "': give the level of ",
+                                                     factors[j].name, " (one of ",
+                                                     Quoted(study.factor_levels[j]), ")"));
+    }
+    point(j) = 0;  // a numeric factor not named: its centre; a categorical one: not used
+  }
+  if (named != nullptr) *named = seen;
+  return point;
+}
+
+std::string NumericPointText(const Study& study, const Eigen::VectorXd& point,
+                             const std::vector<bool>& named) {
+  std::vector<std::string> parts;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (!study.factor_levels[j].empty() || !named[j]) continue;
+    const Factor& f = study.factors[j];
+    parts.push_back(absl::StrFormat("%s=%.17g", f.name,
+                                    point(j) * (f.high - f.low) / 2 + (f.high + f.low) / 2));
+  }
+  return absl::StrJoin(parts, ",");
+}
+
+absl::StatusOr<std::vector<LevelSlice>> LevelSlices(const Study& study,
+                                                    const std::vector<FittedResponse>& fitted,
+                                                    const std::vector<std::optional<int>>& only) {
+  if (!HasCategorical(study)) {
+    LevelSlice s{.study = study};
+    BLENDSIM_ASSIGN_OR_RETURN(s.coded, StudyCoded(study));
+    for (const FittedResponse& r : fitted) s.fits.push_back(r.fit);
+    return std::vector<LevelSlice>{std::move(s)};
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd points, StudyPoints(study));
+  // The wanted level of each categorical factor (-1: all).
+  std::vector<int> cat, wanted;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (study.factor_levels[j].empty()) continue;
+    cat.push_back(static_cast<int>(j));
+    int w = -1;
+    if (study.constraints[j].level) {
+      const ModelFactor mf{study.factors[j].name, study.factor_levels[j]};
+      BLENDSIM_ASSIGN_OR_RETURN(w, LevelIndex(mf, *study.constraints[j].level, "fixed"));
+    }
+    if (j < only.size() && only[j]) w = *only[j];
+    wanted.push_back(w);
+  }
+  Study numeric = study;
+  numeric.factors.clear();
+  numeric.constraints.clear();
+  numeric.factor_labels.clear();
+  numeric.factor_levels.clear();
+  std::vector<int> numeric_columns;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (!study.factor_levels[j].empty()) continue;
+    numeric.factors.push_back(study.factors[j]);
+    numeric.constraints.push_back(study.constraints[j]);
+    numeric.factor_labels.push_back(study.factor_labels[j]);
+    numeric.factor_levels.emplace_back();
+    numeric_columns.push_back(static_cast<int>(j));
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<std::vector<int>> combinations, LevelCombinations(coding));
+  std::vector<LevelSlice> slices;
+  for (const std::vector<int>& levels : combinations) {
+    bool keep = true;
+    for (size_t c = 0; c < cat.size(); ++c)
+      keep = keep && (wanted[c] < 0 || wanted[c] == levels[c]);
+    if (!keep) continue;
+    LevelSlice s{.levels = levels, .text = LevelCombinationText(coding, levels), .study = numeric};
+    std::vector<int> rows;
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+      bool at = true;
+      for (size_t c = 0; c < cat.size(); ++c)
+        at = at && std::lround(points(i, cat[c])) == levels[c];
+      if (at) rows.push_back(static_cast<int>(i));
+    }
+    s.coded.resize(static_cast<Eigen::Index>(rows.size()), coding.num_numeric);
+    for (size_t r = 0; r < rows.size(); ++r) {
+      for (size_t n = 0; n < numeric_columns.size(); ++n) {
+        s.coded(r, n) = points(rows[r], numeric_columns[n]);
+      }
+    }
+    for (const FittedResponse& r : fitted)
+      s.fits.push_back(LevelFit(*r.categorical, r.fit, levels));
+    slices.push_back(std::move(s));
+  }
+  return slices;
+}
+
 std::string ModelText(const ResponseSurfaceFit& fit) {
   std::vector<std::string> names;
   for (const Term& t : fit.terms) names.push_back(TermName(t));
@@ -700,13 +1131,14 @@ std::string SliceTitle(const std::vector<Factor>& factors, const SliceGrid& grid
 void AddStudyFlags(CLI::App* cmd, StudyFlags* s, const std::string& response_help) {
   cmd->add_option("data", s->data, "data CSV (one row per run; factor and response columns)");
   cmd->add_option("--study", s->study_yaml,
-                  "YAML study file: data, factors [{column, label, low, high, fixed, range}], "
+                  "YAML study file: data, factors [{column, label, low, high, fixed, range} or "
+                  "{column, type: categorical, levels, fixed}], "
                   "responses [{column, label, model, specification {lower, upper}, desirability "
                   "{goal, lower, upper, target, weight, importance}}]; label: the figures' axis "
                   "label with unit");
   cmd->add_option("--factor", s->factors,
                   "COLUMN:LOW:HIGH, once per factor in order (x1, x2, ...); coded -1 at LOW, +1 "
-                  "at HIGH");
+                  "at HIGH; COLUMN=LEVEL1,LEVEL2,... for a categorical factor (effect coded)");
   if (!response_help.empty()) cmd->add_option("--response", s->responses, response_help);
 }
 

@@ -22,6 +22,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "blendsim/qbd/box_cox.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/design.h"
 #include "blendsim/qbd/design_space.h"
 #include "blendsim/qbd/desirability.h"
@@ -61,10 +62,12 @@ struct ResponseSpec {
   bool has_desirability = false;  // bounds given (flag or study file)
 };
 
-// A factor held at one value or searched over part of its coded box, in actual units.
+// A factor held at one value or searched over part of its coded box, in actual units; a
+// categorical factor held at one of its levels.
 struct FactorConstraint {
-  std::optional<double> fixed;
-  std::optional<std::pair<double, double>> range;
+  std::optional<double> fixed = std::nullopt;
+  std::optional<std::pair<double, double>> range = std::nullopt;
+  std::optional<std::string> level = std::nullopt;
 };
 
 struct Study {
@@ -72,6 +75,9 @@ struct Study {
   std::vector<Factor> factors;
   std::vector<FactorConstraint> constraints;  // one per factor
   std::vector<std::string> factor_labels;     // one per factor; empty = from the column name
+  // One per factor: empty for a numeric factor; a categorical factor's levels (its Factor is
+  // then {column, -1, 1}, a placeholder no coding uses).
+  std::vector<std::vector<std::string>> factor_levels;
   std::vector<ResponseSpec> responses;
   std::vector<std::string> deprecations;  // warnings for old study-file fields
   // A mixture study (`qbd fit` only): the component columns, fractions of the mixture that sum
@@ -106,12 +112,24 @@ struct StudyFlags {
   std::string block_column;             // (fit)
 };
 
-// COLUMN:LOW:HIGH.
-absl::StatusOr<Factor> ParseFactorFlag(const std::string& text);
+// COLUMN:LOW:HIGH (numeric) or COLUMN=LEVEL1,LEVEL2,... (categorical; *levels set).
+absl::StatusOr<Factor> ParseFactorFlag(const std::string& text,
+                                       std::vector<std::string>* levels = nullptr);
 // NAME or NAME:LOW:HIGH (fractions; default 0:1).
 absl::StatusOr<MixtureComponent> ParseComponentFlag(const std::string& text);
 absl::StatusOr<Study> LoadStudy(const StudyFlags& flags, ResponseFlagKind kind);
+// The coded design (runs x factors); InvalidArgument naming the factor for a categorical one
+// (par and the mixture and blocked fits take numeric factors only).
 absl::StatusOr<Eigen::MatrixXd> StudyCoded(const Study& study);
+
+// Categorical factors (docs/qbd.md "Categorical factors").
+bool HasCategorical(const Study& study);
+absl::StatusOr<FactorCoding> StudyCoding(const Study& study);
+// What the fit sees: StudyCoded for a numeric study, else the effect-coded coordinates
+// (DesignCoordinates) of each run; a data value that is no level is refused with its row.
+absl::StatusOr<Eigen::MatrixXd> StudyFitCoordinates(const Study& study);
+// Per run and factor: the coded value, or the 0-based level index of a categorical factor.
+absl::StatusOr<Eigen::MatrixXd> StudyPoints(const Study& study);
 // Prints the study's deprecation warnings on stderr.
 void PrintDeprecations(const Study& study);
 
@@ -133,7 +151,33 @@ struct FitChoice {
 struct FittedResponse {
   ResponseSurfaceFit fit;
   std::optional<StepwiseResult> stepwise;  // when terms were selected
+  // With categorical factors: the model over the coordinates (fit is then over them).
+  std::optional<CategoricalModel> categorical = std::nullopt;
 };
+
+// The study at one combination of levels of its categorical factors: what optimize,
+// desirability and space work on (the numeric factors and the per-level fits).
+struct LevelSlice {
+  std::vector<int> levels = {};  // one per categorical factor, 0-based
+  std::string text = {};         // "material = M1" (empty without categoricals)
+  Study study = {};              // numeric factors only, with their constraints and labels
+  Eigen::MatrixXd coded = {};    // the numeric coded points of the runs at these levels
+  std::vector<ResponseSurfaceFit> fits = {};  // LevelFit of each response (the fit itself
+                                              // without categoricals)
+};
+// One slice per level combination (one without categoricals; with no numeric factor each
+// slice has no factors and a constant fit), skipping the levels other than
+// a factor's fixed level (constraints[j].level) or `only[j]` where given (one entry per
+// factor; a level index for a categorical factor).
+absl::StatusOr<std::vector<LevelSlice>> LevelSlices(
+    const Study& study, const std::vector<FittedResponse>& fitted,
+    const std::vector<std::optional<int>>& only = {});
+// A point given per factor (ActualPointToPoint) restricted to the numeric factors' text
+// "NAME=VALUE,..." in actual units, for a slice's MakeGrid; empty for an empty text.
+std::string NumericPointText(const Study& study, const Eigen::VectorXd& point,
+                             const std::vector<bool>& named);
+// The refusal of a command's option that does not take categorical factors.
+absl::Status RefuseCategorical(const Study& study, const std::string& what);
 
 // Fits the response (transformed first by `transform`: y' = y^lambda or ln y), with
 // stepwise selection where the choice asks for it.
@@ -149,6 +193,12 @@ void PrintStepwise(std::ostream& out, const std::string& response, const FitChoi
 absl::StatusOr<Eigen::VectorXd> ActualPointToCoded(const std::string& text,
                                                    const std::vector<Factor>& factors,
                                                    const std::string& flag);
+// The same with categorical factors: their value is a level name (refused naming the levels
+// when unknown; required in the NAME=VALUE form). Returns per factor the coded value or the
+// level index; `named` (when given) says which factors the text named.
+absl::StatusOr<Eigen::VectorXd> ActualPointToPoint(const std::string& text, const Study& study,
+                                                   const std::string& flag,
+                                                   std::vector<bool>* named = nullptr);
 // Index of a factor by column name or unique prefix.
 absl::StatusOr<int> FindFactor(const std::vector<Factor>& factors, const std::string& name,
                                const std::string& flag);

@@ -563,5 +563,81 @@ TEST(QbdFigures, FractionOfDesignSpaceCurveAndTheLineSpvEqualsP) {
   EXPECT_FALSE(FdsPng(plot, Temp("fds")).ok());
 }
 
+// Cornell's yarn elongation model (Experiments with Mixtures, sec. 2.7; the published
+// coefficients): y = 11.7 x1 + 9.4 x2 + 16.4 x3 + 19.0 x1x2 + 11.4 x1x3 - 9.6 x2x3 on the
+// {3, 2} lattice. By hand its range on the simplex is set by two edges: x2x3 has its minimum
+// 9.224 at x3 = 0.135, x1x3 its maximum 17.385 at x3 = 0.706 (the interior stationary point is
+// a saddle): (17.39 - 9.22) / 10 = 0.82 -> step 1, levels 10 .. 17.
+double Yarn(const Eigen::Vector3d& x) {
+  return 11.7 * x(0) + 9.4 * x(1) + 16.4 * x(2) + 19.0 * x(0) * x(1) + 11.4 * x(0) * x(2) -
+         9.6 * x(1) * x(2);
+}
+
+TEST(QbdFigures, TernaryContourOfCornellsYarnColoursOnlyTheTriangle) {
+  EXPECT_TRUE(
+      TernaryToPlane(Eigen::Vector3d(0, 0, 1)).isApprox(Eigen::Vector2d(0.5, 0.866025), 1e-6));
+  EXPECT_TRUE(PlaneToTernary(0.25, 0.2).isApprox(
+      PlaneToTernary(TernaryToPlane(PlaneToTernary(0.25, 0.2)).x(),
+                     TernaryToPlane(PlaneToTernary(0.25, 0.2)).y())));
+  TernaryPlot p;
+  p.title = "elongation";
+  p.corners = {"polyethylene", "polystyrene", "polypropylene"};
+  p.z_label = "elongation";
+  p.axes_note = "Axes: component fractions";
+  p.response = Yarn;
+  for (const Eigen::Vector3d& b :
+       {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1),
+        Eigen::Vector3d(0.5, 0.5, 0), Eigen::Vector3d(0.5, 0, 0.5), Eigen::Vector3d(0, 0.5, 0.5)}) {
+    p.design_points.push_back({b, true});
+  }
+  p.design_points.push_back({Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3), false});
+  const std::string path = Temp("ternary");
+  auto c = TernaryContourPng(p, path);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_THAT(c->levels, ElementsAre(10, 11, 12, 13, 14, 15, 16, 17));
+  EXPECT_TRUE(c->colour_bar);
+  EXPECT_EQ(c->colour_bar_label, "elongation");
+  EXPECT_EQ(c->design_points, 7);
+  EXPECT_THAT(c->labels, ElementsAre("polyethylene", "polystyrene", "polypropylene"));
+  EXPECT_THAT(c->legend,
+              ElementsAre("design runs on this slice", "design runs off this slice (projected)"));
+  EXPECT_THAT(c->caption, HasSubstr("contours every 1 from 10 to 17."));
+  EXPECT_THAT(c->caption, HasSubstr("polyethylene (bottom left), polystyrene (bottom right) and "
+                                    "polypropylene (top)"));
+  EXPECT_THAT(c->caption, HasSubstr("Axes: component fractions."));
+  EXPECT_EQ(ReadText(c->caption_path), c->caption + "\n");
+  const Image img = Decode(path);
+  EXPECT_EQ(img.width, 1000);
+  EXPECT_EQ(img.height, 760);
+  // The triangle in pixels: corner 1 at the box's bottom left, 2 bottom right, 3 top middle.
+  const PixelBox b = c->plot_box;
+  const double w = b.x1 - b.x0, h = b.y1 - b.y0;
+  EXPECT_NEAR(h / w, std::sqrt(3.0) / 2, 0.01) << "an equilateral triangle";
+  int64_t inside = 0, inside_colour = 0, outside_colour = 0;
+  for (int py = b.y0; py < b.y1; ++py) {
+    for (int px = b.x0; px < b.x1; ++px) {
+      const Eigen::Vector3d t =
+          PlaneToTernary((px + 0.5 - b.x0) / w, (b.y1 - py - 0.5) / h * std::sqrt(3.0) / 2);
+      const double margin = t.minCoeff() * h;  // ~ pixels from the nearest edge
+      if (margin > 4) {
+        ++inside;
+        inside_colour += IsColour(img.at(px, py));
+      } else if (margin < -4) {
+        outside_colour += IsColour(img.at(px, py));
+      }
+    }
+  }
+  EXPECT_EQ(outside_colour, 0) << "nothing coloured outside the triangle";
+  EXPECT_GT(inside_colour, 0.85 * inside) << "the bands fill the triangle";
+  const PixelBox bar = c->colour_bar_box;
+  const int mid = (bar.x0 + bar.x1) / 2;
+  const PixelBox column{mid - 1, bar.y0 + (bar.y1 - bar.y0) / 10, mid + 2,
+                        bar.y1 - (bar.y1 - bar.y0) / 10};
+  EXPECT_GT(img.Count(column, IsInk), 0.9 * (column.y1 - column.y0) * 3);
+  Remove(*c);
+  p.response = nullptr;
+  EXPECT_FALSE(TernaryContourPng(p, path).ok());
+}
+
 }  // namespace
 }  // namespace blendsim::qbd::plot

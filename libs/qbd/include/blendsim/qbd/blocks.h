@@ -89,6 +89,13 @@ absl::StatusOr<BlockedFit> FitBlockedResponseSurface(const Eigen::MatrixXd& code
 Prediction PredictBlocked(const BlockedFit& fit, const Eigen::VectorXd& coded_point,
                           double confidence = 0.95);
 
+// The fitted surface of the average block as a ResponseSurfaceFit for the code that takes one
+// (contour, surface and design-space figures): the model terms with their coefficients and the
+// model block of the covariance of [X Z], the residual MS and df of the blocked fit, so that
+// Predict(AverageBlockSurface(fit, c), x, c) is PredictBlocked(fit, x, c). The ANOVA, R^2 and
+// per-run fields (fitted, residuals, leverage) are left empty: they belong to the blocked fit.
+ResponseSurfaceFit AverageBlockSurface(const BlockedFit& fit, double confidence = 0.95);
+
 }  // namespace blendsim::qbd
 
 #endif  // BLENDSIM_QBD_BLOCKS_H_

@@ -20,6 +20,7 @@
 #ifndef BLENDSIM_QBD_MIXTURE_DESIGN_H_
 #define BLENDSIM_QBD_MIXTURE_DESIGN_H_
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +65,7 @@ enum class MixturePointType {
   kInterior,      // every pseudocomponent present, unequal (lattice points with m > q)
   kAxialCheck,    // check blend halfway between the centroid and a vertex
   kEdgeCentroid,  // midpoint of an edge of an extreme-vertices region
+  kFaceCentroid,  // centroid of a 2- (or higher-) dimensional face of that region
 };
 const char* MixturePointTypeName(MixturePointType type);
 
@@ -100,11 +102,19 @@ absl::StatusOr<MixtureDesign> SimplexCentroid(const MixtureOptions& options);
 // component i in turn left free and every combination of the others at an implied lower or
 // upper bound (the first other component fastest, lower first), x_i = 1 - the rest, kept when
 // it lies in [L_i, U_i] and is new (1e-9). With `edge_centroids`, the midpoint of each pair of
-// vertices sharing q - 2 active bounds (an edge), pairs in vertex order; options.add_centroid adds
-// the mean of the vertices (McLean & Anderson's overall centroid). pseudo holds L-pseudocomponents
-// (they span only part of the simplex here); check blends are refused.
+// vertices sharing q - 2 active bounds (an edge), pairs in vertex order. With
+// `max_face_dimension` m in [2, q - 2], the face centroids of Snee & Marquardt (Technometrics 16
+// (1974) 399; Snee, Technometrics 21 (1979) 563): for each dimension d = 2..m, each face of
+// dimension d is where q - 1 - d components sit at one of their bounds (components in
+// lexicographic order, each lower before upper); its vertices are those with these bounds
+// active, kept when their affine span has dimension d and the vertex set is new; the point is
+// their mean. 0 or 1: none; m > q - 2 is InvalidArgument (the (q - 1)-face is the region, whose
+// centroid options.add_centroid adds: the mean of the vertices, McLean & Anderson's overall
+// centroid). pseudo holds L-pseudocomponents (they span only part of the simplex here); check
+// blends are refused.
 absl::StatusOr<MixtureDesign> ExtremeVertices(const MixtureOptions& options,
-                                              bool edge_centroids = false);
+                                              bool edge_centroids = false,
+                                              int max_face_dimension = 0);
 
 enum class ScheffeOrder { kLinear, kQuadratic, kSpecialCubic };
 // "linear", "quadratic" or "special-cubic" (also "specialcubic", "special_cubic"); the full
@@ -148,19 +158,74 @@ absl::StatusOr<MixtureFit> FitMixture(const Eigen::MatrixXd& coordinates, const 
 // Prediction at one point of [pseudo | process] coordinates.
 double PredictMixture(const MixtureFit& fit, const Eigen::VectorXd& coordinates);
 
+// One term of a mixture polynomial: powers over q components then r coded process factors.
+struct MixtureMonomial {
+  Term term = {};
+  double coefficient = 0;
+};
+// The Scheffé polynomial sum_t b_t t(x', z) in L-pseudocomponents rewritten in the actual
+// component fractions x (Design-Expert's "equation in terms of actual components"): each
+// x'_i = (x_i - L_i) / R (R = 1 - sum L) is expanded binomially, like monomials are summed, and
+// every monomial free of components (a constant c, or c g for a process monomial g) is multiplied
+// by sum_i x_i = 1, so the result has no intercept again. A product of distinct components
+// expands into products of subsets of them, so a linear, quadratic or special-cubic model stays
+// one (a term the model lacks may appear, e.g. x1 from x1x2 alone). Both forms are the same
+// function on the region. Process factors stay coded. With `total` > 0 the components are
+// amounts a = total x (original units): a monomial of component degree m is divided by
+// total^m. Order: by process part (order, then z1 before z2), then component order, then
+// lexicographic with x1 first, as ScheffeModel.
+std::vector<MixtureMonomial> ActualComponentEquation(const std::vector<Term>& terms,
+                                                     const Eigen::VectorXd& coefficients,
+                                                     int num_components, const PseudoComponents& pc,
+                                                     double total = 1);
+// sum c_t t(point) at a point of [components | coded process factors].
+double EvaluateMonomials(const std::vector<MixtureMonomial>& monomials,
+                         const Eigen::VectorXd& point);
+
 // The mixture region for design evaluation (design_evaluation.h), in pseudocomponents and
 // coded process factors: `region` the {q, 4} lattice with the centroid crossed with the 3^r
 // process grid; `quadrature` cell midpoints of a grid on the simplex (first q - 1 coordinates,
 // uniform) crossed with midpoints on [-1, 1]^r; `moments` the exact E[f f'] for x' uniform on
 // the simplex (Dirichlet(1, ..., 1): E[prod x_i^a_i] = (q - 1)! prod a_i! / (q - 1 + sum a)!)
-// and z uniform on the cube.
+// and z uniform on the cube. SampledMixtureRegion fills the sampling fields.
 struct MixtureRegion {
   Eigen::MatrixXd region;
   Eigen::MatrixXd quadrature;
   Eigen::MatrixXd moments;
+  int draws = 0;          // uniform draws of the quadrature; 0 for the exact simplex region
+  uint64_t seed = 0;      // their seed
+  std::string method;     // how they were drawn (MixtureSample::method)
+  double acceptance = 0;  // of the rejection sampler, in (0, 1]; 0 for hit-and-run
 };
 absl::StatusOr<MixtureRegion> MixtureEvaluationRegion(const std::vector<Term>& terms,
                                                       int num_components, int process_factors);
+
+// Uniform draws on the constrained mixture region {x : L_i <= x_i <= U_i, sum x = 1} (the
+// implied bounds of `components`, ImpliedBounds), in actual fractions. Rejection from the
+// uniform distribution on the L-simplex (x' = E / sum E, E_i standard exponential: Dirichlet(1,
+// ..., 1)), which given acceptance is uniform on the region; when fewer than `draws` are
+// accepted within 100 `draws` proposals (acceptance below 1 %), hit-and-run instead (Smith,
+// Operations Research 32 (1984) 1296): from the mean of the extreme vertices, a direction
+// uniform in the plane sum d = 0 (projected normals) and a point uniform on the chord inside
+// the bounds, each q-th step kept after 100 q burn-in steps (uniform in the limit; successive
+// draws are correlated). Random stream (seed, 0) of MakeRng. draws in [100, 1,000,000].
+struct MixtureSample {
+  Eigen::MatrixXd fractions;  // draws x q
+  std::string method;         // "rejection from the L-simplex" or "hit-and-run"
+  long proposals = 0;         // rejection proposals made (0 for hit-and-run)
+  double acceptance = 0;      // accepted / proposals (0 for hit-and-run)
+};
+absl::StatusOr<MixtureSample> SampleMixtureRegion(const std::vector<MixtureComponent>& components,
+                                                  int draws, uint64_t seed);
+
+// The evaluation region of the constrained mixture region (bounds that may cut the simplex,
+// extreme-vertices designs), in L-pseudocomponents and coded process factors: `quadrature` the
+// SampleMixtureRegion draws, each with z uniform on [-1, 1]^r from the same stream; `moments`
+// the mean of f f' over them (Monte Carlo); `region` the extreme vertices, edge centroids,
+// 2-face centroids and overall centroid crossed with the 3^r process grid, then the draws.
+absl::StatusOr<MixtureRegion> SampledMixtureRegion(const std::vector<Term>& terms,
+                                                   const std::vector<MixtureComponent>& components,
+                                                   int process_factors, int draws, uint64_t seed);
 
 }  // namespace blendsim::qbd
 

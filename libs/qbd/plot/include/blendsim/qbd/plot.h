@@ -11,6 +11,8 @@
 #ifndef BLENDSIM_QBD_PLOT_H_
 #define BLENDSIM_QBD_PLOT_H_
 
+#include <array>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -155,6 +157,37 @@ struct ProbabilityMapPlot {
 // the title names the scenario and the draws.
 absl::StatusOr<FigureContents> FailureMapPng(const ProbabilityMapPlot& plot,
                                              const std::string& path);
+
+// Ternary (simplex) coordinates b = (b1, b2, b3), sum 1, on the plane of the unit-side triangle
+// with corner 1 at (0, 0) bottom left, corner 2 at (1, 0) bottom right, corner 3 at
+// (1/2, sqrt(3)/2) on top: (x, y) = (b2 + b3 / 2, b3 sqrt(3) / 2). Points outside the triangle
+// have a negative coordinate.
+Eigen::Vector2d TernaryToPlane(const Eigen::Vector3d& b);
+Eigen::Vector3d PlaneToTernary(double x, double y);
+
+struct TernaryPoint {
+  Eigen::Vector3d shares = Eigen::Vector3d::Zero();  // ternary coordinates, sum 1
+  bool on_slice = true;  // false: a run off the plotted slice, projected (hollow)
+};
+struct TernaryPlot {
+  std::string title = {};
+  std::array<std::string, 3> corners = {};  // corner 1 (bottom left), 2 (bottom right), 3 (top)
+  std::string z_label = {};                 // the response with its unit: the colour bar's label
+  std::string axes_note = {};  // caption: what the three coordinates are, the slice held
+  // The response at ternary coordinates (called on a grid over the triangle's bounding box, so
+  // also just outside the triangle, where it is drawn over in white).
+  std::function<double(const Eigen::Vector3d&)> response = {};
+  std::vector<TernaryPoint> design_points = {};
+  int grid = 201;   // evaluation nodes along the base (and sqrt(3)/2 as many up), 21..1001
+  int levels = 10;  // target number of contour levels (RoundLevels)
+};
+// Ternary contour plot: filled bands with labelled round levels (RoundLevels over the values
+// inside the triangle) and a colour bar, grey dotted lines every 0.2 of each coordinate, the
+// triangle outlined with the corner labels, nothing coloured outside it, the design runs
+// marked (black circles, hollow when off the slice) and named in a legend. FigureContents:
+// labels = the corners, plot_box = the triangle's bounding box in pixels (corner 1 at its
+// bottom left; the frame has a margin round it).
+absl::StatusOr<FigureContents> TernaryContourPng(const TernaryPlot& plot, const std::string& path);
 
 // Fraction-of-design-space curve (Zahran, Anderson-Cook & Myers 2003): the SPV not exceeded
 // on each fraction of the region, with the line SPV = p (p model terms: no design has a smaller
