@@ -9,8 +9,8 @@
 #include "absl/strings/str_join.h"
 #include "blendsim/figures/charts.h"
 #include "blendsim/qbd/validation.h"
-#include "blendsim/spec/study.h"
 #include "blendsim/spec/plan.h"
+#include "blendsim/spec/study.h"
 #include "study_report.h"
 
 namespace blendsim::server {

@@ -9,8 +9,8 @@
 #include "blendsim/figures/charts.h"
 #include "blendsim/qbd/fit_warnings.h"
 #include "blendsim/qbd/response_surface.h"
-#include "blendsim/spec/study.h"
 #include "blendsim/spec/plan.h"
+#include "blendsim/spec/study.h"
 #include "study_report.h"
 
 namespace blendsim::server {
@@ -255,7 +255,8 @@ ParentOutcome VirtualDoeKind::Finish(const v1::JobSpec& spec,
   AddTable(files, design, std::move(ends));
 
   // ---- one fitted response surface per response ----
-  const v1::EndPointTargets targets = spec::ResolvedEndPointTargets(doe.base().blending().targets());
+  const v1::EndPointTargets targets =
+      spec::ResolvedEndPointTargets(doe.base().blending().targets());
   std::vector<report::Section> fits;
   std::string study_responses;
   for (int i = 0; i < doe.responses_size(); ++i) {
@@ -407,11 +408,11 @@ ParentOutcome VirtualDoeKind::Finish(const v1::JobSpec& spec,
       absl::StrAppend(&study_responses, "  - column: ", column, "\n    model: \"",
                       absl::StrJoin(coded_names, ","), "\"\n");
       if (resp.quantity() == v1::DoeResponse::CONTENT) {
-        absl::StrAppend(&study_responses,
-                        "    specification: {lower: ", Num(targets.content_min_pct()),
-                        ", upper: ", Num(targets.content_max_pct()), "}\n",
-                        "    desirability: {goal: maximize, lower: ", Num(targets.content_min_pct()),
-                        ", upper: ", Num(targets.content_max_pct()), "}\n");
+        absl::StrAppend(
+            &study_responses, "    specification: {lower: ", Num(targets.content_min_pct()),
+            ", upper: ", Num(targets.content_max_pct()), "}\n",
+            "    desirability: {goal: maximize, lower: ", Num(targets.content_min_pct()),
+            ", upper: ", Num(targets.content_max_pct()), "}\n");
       } else if (resp.quantity() == v1::DoeResponse::CU) {
         absl::StrAppend(&study_responses, "    specification: {upper: ", Num(targets.cu_max_pct()),
                         "}\n    desirability: {goal: minimize, lower: 0, upper: ",

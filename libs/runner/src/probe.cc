@@ -11,8 +11,8 @@
 #include "absl/strings/str_cat.h"
 #include "blendsim/common/status_macros.h"
 #include "blendsim/dem/simulation.h"
-#include "blendsim/spec/bulk_tests.h"
 #include "blendsim/spec/blend_plan.h"
+#include "blendsim/spec/bulk_tests.h"
 #include "blendsim/spec/plan.h"
 #include "blendsim/spec/translate.h"
 

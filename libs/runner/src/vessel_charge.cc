@@ -8,8 +8,8 @@
 #include "absl/strings/str_cat.h"
 #include "blendsim/blend/mesh.h"
 #include "blendsim/common/status_macros.h"
-#include "blendsim/spec/defaults.h"
 #include "blendsim/spec/blend_plan.h"
+#include "blendsim/spec/defaults.h"
 #include "blendsim/spec/plan.h"
 #include "blendsim/spec/translate.h"
 

@@ -64,9 +64,13 @@ int main(int argc, char** argv) {
   // Engine times one step after the nominal 0 and 0.5 s, as format 3 stored them.
   if (!w.AppendSnapshot({0.0, positions, radii, material, velocities, rest}).ok()) return 1;
   if (!w.AppendSnapshot({0.500025, positions, radii, material, velocities, posed}).ok()) return 1;
-  const std::vector<MeasurementRecord> measurements = {
-      {"dynamic_angle_of_repose", "deg", "free-surface angle", 38.5, 1.5, {37.0, 40.0},
-       {0.25, 0.5}}};
+  const std::vector<MeasurementRecord> measurements = {{"dynamic_angle_of_repose",
+                                                        "deg",
+                                                        "free-surface angle",
+                                                        38.5,
+                                                        1.5,
+                                                        {37.0, 40.0},
+                                                        {0.25, 0.5}}};
   if (!w.WriteMeasurements(measurements).ok()) return 1;
   NamedSeries series;
   series.name = "drum_angle";
