@@ -1,11 +1,13 @@
 #include "canvas.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "blendsim/qbd/plot.h"
 
 namespace blendsim::qbd::plot {
 
@@ -111,6 +113,20 @@ void Field::Contour(plstream& pls, const std::vector<PLFLT>& levels) {
   if (levels.empty()) return;
   pls.cont(ptrs.data(), grid.nx, grid.ny, 1, grid.nx, 1, grid.ny, levels.data(),
            static_cast<PLINT>(levels.size()), plcallback::tr1, &grid);
+}
+
+void Field::LabelledContours(plstream& pls, const std::vector<double>& levels, double zmin,
+                             double zmax) {
+  const double step = levels.size() > 1 ? levels[1] - levels[0] : 0;
+  const int decimals = StepDecimals(step);
+  const double largest = std::max(std::abs(zmin), std::abs(zmax));
+  const int integer_digits =
+      largest >= 1 ? static_cast<int>(std::floor(std::log10(largest))) + 1 : 1;
+  pls.col0(kBlack);
+  pls.setcontlabelformat(5, std::max(1, integer_digits + decimals));
+  pls.setcontlabelparam(0.008, 0.7, 0.15, 1);
+  Contour(pls, std::vector<PLFLT>(levels.begin(), levels.end()));
+  pls.setcontlabelparam(0.008, 0.7, 0.15, 0);
 }
 
 void Field::Shades(plstream& pls, const std::vector<PLFLT>& edges) {

@@ -61,6 +61,9 @@ struct Field {
   PLcGrid grid{};
   Field(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::MatrixXd& z);
   void Contour(plstream& pls, const std::vector<PLFLT>& levels);
+  // Black contours at `levels` (equally spaced), each labelled with as many decimals as the
+  // spacing needs and room for the largest |z| in [zmin, zmax].
+  void LabelledContours(plstream& pls, const std::vector<double>& levels, double zmin, double zmax);
   // Filled bands between consecutive edges in cmap1 (plshades).
   void Shades(plstream& pls, const std::vector<PLFLT>& edges);
   // One band [lo, hi] in cmap0 colour `colour`, fill pattern `pattern` (0 solid; plpsty).

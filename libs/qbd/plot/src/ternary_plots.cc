@@ -99,16 +99,9 @@ absl::StatusOr<FigureContents> TernaryContourPng(const TernaryPlot& plot, const 
     }
   }
   pls->lsty(1);
+  field.LabelledContours(*pls, c.levels, zmin, zmax);
   const double step = c.levels.size() > 1 ? c.levels[1] - c.levels[0] : 0;
   const int decimals = StepDecimals(step);
-  const double largest = std::max(std::abs(zmin), std::abs(zmax));
-  const int integer_digits =
-      largest >= 1 ? static_cast<int>(std::floor(std::log10(largest))) + 1 : 1;
-  pls->col0(kBlack);
-  pls->setcontlabelformat(5, std::max(1, integer_digits + decimals));
-  pls->setcontlabelparam(0.008, 0.7, 0.15, 1);
-  field.Contour(*pls, std::vector<PLFLT>(c.levels.begin(), c.levels.end()));
-  pls->setcontlabelparam(0.008, 0.7, 0.15, 0);
   // Outside the triangle: white, past the grid's edges so no antialiased seam is left.
   pls->col0(kWhite);
   const double m = kMargin, top = kTriangleHeight + kMargin;
