@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 
 #include "absl/strings/ascii.h"
@@ -879,6 +880,33 @@ void PrintStepwise(std::ostream& out, const std::string& response, const FitChoi
   out << "  stopped: " << r.stop_reason << "\n\n";
 }
 
+namespace {
+
+// The items of a `NAME=VALUE,...` point: calls set(j, VALUE) for each, in order, refusing a
+// malformed item, an unknown name and a factor given twice; the factors named.
+absl::StatusOr<std::vector<bool>> ParseNamedValues(
+    const std::string& text, const std::vector<Factor>& factors, const std::string& flag,
+    const std::function<absl::Status(int, const std::string&)>& set) {
+  std::vector<bool> seen(factors.size(), false);
+  for (absl::string_view item : absl::StrSplit(text, ',')) {
+    const std::vector<std::string> p = absl::StrSplit(item, '=');
+    if (p.size() != 2) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, " '", text, "': expected NAME=VALUE,... or v1,v2,..."));
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(
+        int j, FindFactor(factors, std::string(absl::StripAsciiWhitespace(p[0])), flag));
+    if (seen[j]) {
+      return absl::InvalidArgumentError(absl::StrCat(flag, ": ", factors[j].name, " given twice"));
+    }
+    seen[j] = true;
+    BLENDSIM_RETURN_IF_ERROR(set(j, p[1]));
+  }
+  return seen;
+}
+
+}  // namespace
+
 absl::StatusOr<Eigen::VectorXd> ActualPointToCoded(const std::string& text,
                                                    const std::vector<Factor>& factors,
                                                    const std::string& flag) {
@@ -886,22 +914,11 @@ absl::StatusOr<Eigen::VectorXd> ActualPointToCoded(const std::string& text,
   Eigen::MatrixXd row(1, k);
   if (text.find('=') != std::string::npos) {
     for (int j = 0; j < k; ++j) row(0, j) = (factors[j].low + factors[j].high) / 2;
-    std::vector<bool> seen(k, false);
-    for (absl::string_view item : absl::StrSplit(text, ',')) {
-      const std::vector<std::string> p = absl::StrSplit(item, '=');
-      if (p.size() != 2) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(flag, " '", text, "': expected NAME=VALUE,... or v1,v2,..."));
-      }
-      BLENDSIM_ASSIGN_OR_RETURN(
-          int j, FindFactor(factors, std::string(absl::StripAsciiWhitespace(p[0])), flag));
-      if (seen[j]) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(flag, ": ", factors[j].name, " given twice"));
-      }
-      seen[j] = true;
-      BLENDSIM_ASSIGN_OR_RETURN(row(0, j), ParseNumber(p[1], flag + " " + factors[j].name));
-    }
+    BLENDSIM_RETURN_IF_ERROR(
+        ParseNamedValues(text, factors, flag, [&](int j, const std::string& v) -> absl::Status {
+          BLENDSIM_ASSIGN_OR_RETURN(row(0, j), ParseNumber(v, flag + " " + factors[j].name));
+          return absl::OkStatus();
+        }).status());
   } else {
     BLENDSIM_ASSIGN_OR_RETURN(std::vector<double> v, ParseNumberList(text, flag));
     if (static_cast<int>(v.size()) != k) {
@@ -934,20 +951,7 @@ absl::StatusOr<Eigen::VectorXd> ActualPointToPoint(const std::string& text, cons
     return absl::OkStatus();
   };
   if (text.find('=') != std::string::npos) {
-    for (absl::string_view item : absl::StrSplit(text, ',')) {
-      const std::vector<std::string> p = absl::StrSplit(item, '=');
-      if (p.size() != 2) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(flag, " '", text, "': expected NAME=VALUE,... or v1,v2,..."));
-      }
-      BLENDSIM_ASSIGN_OR_RETURN(
-          int j, FindFactor(factors, std::string(absl::StripAsciiWhitespace(p[0])), flag));
-      if (seen[j]) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(flag, ": ", factors[j].name, " given twice"));
-      }
-      BLENDSIM_RETURN_IF_ERROR(value(j, p[1]));
-    }
+    BLENDSIM_RETURN_IF_ERROR(ParseNamedValues(text, factors, flag, value).status());
   } else {
     const std::vector<std::string> v = absl::StrSplit(text, ',');
     if (static_cast<int>(v.size()) != k) {
