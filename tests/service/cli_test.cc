@@ -262,6 +262,23 @@ simulation:
   EXPECT_EQ(foreign.code, 7) << foreign.err;
   EXPECT_THAT(foreign.err, HasSubstr("no results.h5 or checkpoint.bin"));
   EXPECT_EQ(ReadFile(dir / "mine" / "notes.txt"), "keep me\n");
+
+  // An earlier run's output with a directory in it is not replaced either.
+  std::filesystem::create_directories(dir / "out" / "keep");
+  CommandResult nested = RunIn(dir, BLENDSIM_CLIENT_EXE,
+                               {"run", spec.string(), "--out", out, "-q", "--overwrite"}, {});
+  EXPECT_EQ(nested.code, 7) << nested.err;
+  EXPECT_THAT(nested.err, HasSubstr("keep is not a plain file"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "results.h5"));
+
+  // --out naming a file.
+  CommandResult file = RunIn(
+      dir, BLENDSIM_CLIENT_EXE,
+      {"run", spec.string(), "--out", (dir / "mine" / "notes.txt").string(), "-q", "--overwrite"},
+      {});
+  EXPECT_EQ(file.code, 7) << file.err;
+  EXPECT_THAT(file.err, HasSubstr("exists and is not a directory"));
+  EXPECT_EQ(ReadFile(dir / "mine" / "notes.txt"), "keep me\n");
 }
 
 TEST_F(CliTest, WorkersListsTheWorkerThatRanTheJob) {
