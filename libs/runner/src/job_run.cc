@@ -369,7 +369,10 @@ absl::Status JobRun::MaybeSnapshot() {
 absl::Status JobRun::WriteWallLoads() {
   if (sim_->num_walls() == 0) return absl::OkStatus();
   const auto path = options_.out_dir / "walls.csv";
-  BLENDSIM_RETURN_IF_ERROR(UpgradeWallLoads(path));
+  if (!wall_loads_upgraded_) {  // once per attempt: a file of the previous layout is resumed
+    BLENDSIM_RETURN_IF_ERROR(UpgradeWallLoads(path));
+    wall_loads_upgraded_ = true;
+  }
   const bool fresh = !std::filesystem::exists(path);
   std::ofstream out(path, std::ios::app);
   if (fresh) out << kWallLoadsHeader << "\n";

@@ -116,6 +116,7 @@ class JobRun {
   double time_at_start_ = 0.0;  // simulated time when this attempt started stepping (resumed)
   int64_t chunk_steps_ = 50;
   bool snapshot_every_interval_ = false;
+  bool wall_loads_upgraded_ = false;  // walls.csv checked for the previous layout
 
   std::unique_ptr<dem::Simulation> sim_;
   v1::RunnerCheckpoint state_;
