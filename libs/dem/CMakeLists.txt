@@ -2,8 +2,11 @@
 # checkpoints). Depends on blendsim_common, Abseil and OpenMP only (see docs/dem.md).
 blendsim_library(blendsim_dem
   SOURCES
+    src/backend_registry.cc
     src/checkpoint.cc
     src/chunk_plan.cc
+    src/config_validation.cc
+    src/cpu_backend.cc
     src/force_pass.cc
     src/contact/hertz_mindlin.cc
     src/contact/hertz_mindlin_jkr.cc

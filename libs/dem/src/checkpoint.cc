@@ -1,21 +1,32 @@
-// Checkpoint format (little-endian, version 2):
+// Checkpoint format (little-endian, version 3):
 //   "BLSMDEMC" | u32 version | u64 config fingerprint | i64 step, particle_steps, rebuilds,
-//   lost | u64 next_id | f64 dt, range, wall_skin | u64 n | per-particle arrays (ParticleStore
-//   order of ParticleStoreAccess::ForEachArray) | x0 y0 z0 | pair list: offsets, neighbours,
-//   states | wall list: offsets, candidates, states | u32 walls | per wall: motion, rebuild
-//   pose and region, load | chunk ranges (v2: u32 vector; v1 files lack it; v2 files from
-//   before the chunks hold one range per thread) | "END!"
-// Vectors are written as u64 count + raw elements. Everything that influences the next step is
-// saved (including the neighbour lists, so the resumed run rebuilds at the same steps, and the
-// chunk ranges, which the cost model drew from contact flags that have changed since).
+//   lost | u64 next_id | f64 dt, interaction range | u64 n | per-particle arrays (ParticleStore
+//   order of ParticleStoreAccess::ForEachArray, the engine's current order) | u32 walls | per
+//   wall: motion, load | pair history | wall history (PhysicalState's, by body ids) | backend
+//   name | backend section (Backend::WriteState) | "END!"
+// Vectors and strings are written as u64 count + raw elements. Everything up to the backend
+// name is the physical state, which any backend resumes from (backend.h); the backend's section
+// holds what makes its own resumed run continue bit for bit (the CPU backend's: cpu_backend.cc).
+//
+// Versions 1 and 2 (read, not written) held the CPU backend's lists in place of the history:
+//   ... | u64 next_id | f64 dt, range, wall_skin | u8 rebuild pending | u64 n | per-particle
+//   arrays | x0 y0 z0 | pair list: offsets, neighbours, states | wall list: offsets, candidates,
+//   states | u32 walls | per wall: motion, rebuild pose and region, load | chunk ranges (v2
+//   only: u32 vector) | "END!"
+// They are read as a version 3 file whose backend section is the CPU backend's.
 #include <cstring>
 #include <fstream>
 #include <istream>
+#include <optional>
 #include <ostream>
-#include <type_traits>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "binary_io.h"
 #include "blendsim/common/status_macros.h"
+#include "cpu_backend.h"
+#include "physical_state.h"
 #include "simulation_impl.h"
 #include "store_access.h"
 
@@ -23,50 +34,14 @@ namespace blendsim::dem {
 namespace {
 
 constexpr char kMagic[8] = {'B', 'L', 'S', 'M', 'D', 'E', 'M', 'C'};
-constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersion = 3;
 constexpr uint32_t kOldestReadable = 1;
 static_assert(sizeof(internal::ContactState) == 32);
 static_assert(sizeof(internal::WallCandidate) == 8);
-
-class Writer {
- public:
-  explicit Writer(std::ostream& out) : out_(out) {}
-  template <typename T>
-  void Pod(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    out_.write(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <typename T>
-  void Vector(const std::vector<T>& v) {
-    Pod(static_cast<uint64_t>(v.size()));
-    out_.write(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-  }
-  bool ok() const { return static_cast<bool>(out_); }
-
- private:
-  std::ostream& out_;
-};
-
-class Reader {
- public:
-  explicit Reader(std::istream& in) : in_(in) {}
-  template <typename T>
-  bool Pod(T& v) {
-    in_.read(reinterpret_cast<char*>(&v), sizeof(T));
-    return static_cast<bool>(in_);
-  }
-  template <typename T>
-  bool Vector(std::vector<T>& v, uint64_t max_count = uint64_t(1) << 34) {
-    uint64_t n;
-    if (!Pod(n) || n > max_count) return false;
-    v.resize(n);
-    in_.read(reinterpret_cast<char*>(v.data()), n * sizeof(T));
-    return static_cast<bool>(in_);
-  }
-
- private:
-  std::istream& in_;
-};
+static_assert(sizeof(internal::PairHistory) == 48);
+static_assert(sizeof(internal::WallHistory) == 48);
+using Reader = internal::BinaryReader;
+using Writer = internal::BinaryWriter;
 
 void WriteMotion(Writer& w, const internal::MotionState& m) {
   w.Pod(m.base_rotation);
@@ -92,7 +67,7 @@ bool ReadMotion(Reader& r, internal::MotionState& m) {
 
 absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
   Impl& s = *impl_;
-  s.SyncStore();
+  s.backend->SyncStore();
   Writer w(out);
   out.write(kMagic, 8);
   w.Pod(kVersion);
@@ -103,42 +78,123 @@ absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
   w.Pod(s.counters.lost);
   w.Pod(s.state.next_id);
   w.Pod(s.config.dt);
-  w.Pod(s.lists.range);
-  w.Pod(s.lists.wall_skin);
-  const uint8_t pending = s.lists.need_rebuild ? 1 : 0;
-  w.Pod(pending);
-  ParticleStoreAccess::ForEachArray(const_cast<ParticleStore&>(s.state.store),
-                                    [&](const auto& v) { w.Vector(v); });
-  w.Vector(s.lists.x0);
-  w.Vector(s.lists.y0);
-  w.Vector(s.lists.z0);
-  w.Vector(s.lists.nbr_offsets);
-  w.Vector(s.lists.nbr);
-  w.Vector(s.lists.nbr_state);
-  w.Vector(s.lists.wall_offsets);
-  w.Vector(s.lists.wall_cand);
-  w.Vector(s.lists.wall_state);
+  w.Pod(s.state.range);
+  ParticleStoreAccess::ForEachArray(s.state.store, [&](const auto& v) { w.Vector(v); });
   w.Pod(static_cast<uint32_t>(s.walls.size()));
   for (const auto& wall : s.walls) {
     WriteMotion(w, wall.motion);
-    w.Pod(wall.rebuild_rotation);
-    w.Pod(wall.rebuild_translation);
-    w.Pod(wall.region_center_body);
-    w.Pod(wall.region_radius);
     w.Pod(wall.load);
   }
-  w.Vector(s.schedule.plan.part);
+  std::vector<internal::PairHistory> pairs;
+  std::vector<internal::WallHistory> wall_history;
+  s.backend->ExportHistory(pairs, wall_history);
+  w.Vector(pairs);
+  w.Vector(wall_history);
+  w.String(std::string(s.backend->name()));
+  w.String(s.backend->WriteState());
   out.write("END!", 4);
   if (!w.ok()) return absl::DataLossError("checkpoint: write failed");
   return absl::OkStatus();
 }
 
-absl::Status Simulation::ReadCheckpoint(std::istream& in) {
+namespace {
+
+absl::Status Corrupt(const char* what) {
+  return absl::DataLossError(absl::StrCat("checkpoint: truncated or corrupt (", what, ")"));
+}
+
+// What a checkpoint holds, read and checked before anything of the running simulation changes.
+struct CheckpointContent {
+  int64_t step = 0, particle_steps = 0, rebuilds = 0, lost = 0;
+  uint64_t next_id = 0;
+  double dt = 0.0, range = 0.0;
+  ParticleStore store;
+  std::vector<internal::WallRuntime> walls;  // motion and load from the file
+  std::vector<internal::PairHistory> pairs;
+  std::vector<internal::WallHistory> wall_history;
+  std::string backend;  // the name of the backend that wrote `section`
+  std::string section;
+  // Versions 1 and 2: the CPU backend's state, in place of `section` (and, derived from its
+  // lists, the history).
+  std::optional<internal::CpuBackend::Section> legacy_cpu;
+};
+
+absl::Status ReadParticles(Reader& r, ParticleStore& store) {
+  bool ok = true;
+  ParticleStoreAccess::ForEachArray(store, [&](auto& v) { ok = ok && r.Vector(v); });
+  if (!ok) return Corrupt("particles");
+  const std::size_t n = store.id().size();
+  bool sizes = true;
+  ParticleStoreAccess::ForEachArray(store, [&](auto& v) { sizes = sizes && v.size() == n; });
+  if (!sizes) return Corrupt("inconsistent sizes");
+  return absl::OkStatus();
+}
+
+bool ValidFeature(const std::vector<internal::WallRuntime>& walls, uint32_t wall,
+                  uint32_t feature) {
+  if (wall >= walls.size()) return false;
+  return walls[wall].kind != internal::WallKind::kMesh ||
+         feature < walls[wall].mesh.triangles.size();
+}
+
+absl::Status ReadVersion3(Reader& r, CheckpointContent& c) {
+  if (!(r.Pod(c.step) && r.Pod(c.particle_steps) && r.Pod(c.rebuilds) && r.Pod(c.lost) &&
+        r.Pod(c.next_id) && r.Pod(c.dt) && r.Pod(c.range))) {
+    return Corrupt("counters");
+  }
+  BLENDSIM_RETURN_IF_ERROR(ReadParticles(r, c.store));
+  uint32_t nwalls;
+  if (!r.Pod(nwalls) || nwalls != c.walls.size()) return Corrupt("walls");
+  for (auto& wall : c.walls) {
+    if (!(ReadMotion(r, wall.motion) && r.Pod(wall.load))) return Corrupt("wall state");
+  }
+  if (!(r.Vector(c.pairs) && r.Vector(c.wall_history))) return Corrupt("contact history");
+  for (const auto& h : c.wall_history) {
+    if (!ValidFeature(c.walls, h.wall, h.feature)) return Corrupt("wall history feature");
+  }
+  if (!(r.String(c.backend, 64) && r.String(c.section, uint64_t(1) << 40))) {
+    return Corrupt("backend section");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ReadVersion1Or2(Reader& r, uint32_t version, CheckpointContent& c) {
+  double wall_skin;
+  uint8_t pending;
+  if (!(r.Pod(c.step) && r.Pod(c.particle_steps) && r.Pod(c.rebuilds) && r.Pod(c.lost) &&
+        r.Pod(c.next_id) && r.Pod(c.dt) && r.Pod(c.range) && r.Pod(wall_skin) && r.Pod(pending))) {
+    return Corrupt("counters");
+  }
+  BLENDSIM_RETURN_IF_ERROR(ReadParticles(r, c.store));
+  internal::CpuBackend::Section cpu;
+  cpu.wall_skin = wall_skin;
+  cpu.pending = pending != 0;
+  if (!internal::CpuBackend::ReadLists(r, cpu)) return Corrupt("neighbour lists");
+  uint32_t nwalls;
+  if (!r.Pod(nwalls) || nwalls != c.walls.size()) return Corrupt("walls");
+  cpu.walls.resize(nwalls);
+  for (std::size_t w = 0; w < nwalls; ++w) {
+    internal::WallRuntime& wall = c.walls[w];
+    internal::CpuBackend::Section::Wall& rebuild = cpu.walls[w];
+    if (!(ReadMotion(r, wall.motion) && r.Pod(rebuild.rebuild_rotation) &&
+          r.Pod(rebuild.rebuild_translation) && r.Pod(rebuild.region_center_body) &&
+          r.Pod(rebuild.region_radius) && r.Pod(wall.load))) {
+      return Corrupt("wall state");
+    }
+  }
+  // Version 1 has no ranges; version 2 files from before the chunks hold one per thread (they
+  // do not fit, and Partition() draws new ones).
+  if (version >= 2 && !r.Vector(cpu.part, 1u << 16)) return Corrupt("chunk ranges");
+  c.backend = "cpu";
+  c.legacy_cpu = std::move(cpu);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
   Impl& s = *impl_;
   Reader r(in);
-  auto corrupt = [](const char* what) {
-    return absl::DataLossError(absl::StrCat("checkpoint: truncated or corrupt (", what, ")"));
-  };
   char magic[8];
   in.read(magic, 8);
   if (!in || std::memcmp(magic, kMagic, 8) != 0) {
@@ -146,102 +202,61 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in) {
   }
   uint32_t version;
   uint64_t fingerprint;
-  if (!r.Pod(version)) return corrupt("header");
+  if (!r.Pod(version)) return Corrupt("header");
   if (version < kOldestReadable || version > kVersion) {
     return absl::InvalidArgumentError(absl::StrCat("checkpoint: version ", version,
                                                    " is not supported (expected ", kOldestReadable,
                                                    " to ", kVersion, ")"));
   }
-  if (!r.Pod(fingerprint)) return corrupt("header");
+  if (!r.Pod(fingerprint)) return Corrupt("header");
   if (fingerprint != s.config.fingerprint) {
     return absl::FailedPreconditionError(
         "checkpoint: was written by a simulation with different materials, walls, time step, "
         "skin or gravity");
   }
-  int64_t step, psteps, rebuilds, lost;
-  uint64_t next_id;
-  double dt, range, wall_skin;
-  uint8_t pending;
-  if (!(r.Pod(step) && r.Pod(psteps) && r.Pod(rebuilds) && r.Pod(lost) && r.Pod(next_id) &&
-        r.Pod(dt) && r.Pod(range) && r.Pod(wall_skin) && r.Pod(pending))) {
-    return corrupt("counters");
-  }
-  ParticleStore store;
-  bool ok = true;
-  ParticleStoreAccess::ForEachArray(store, [&](auto& v) { ok = ok && r.Vector(v); });
-  if (!ok) return corrupt("particles");
-  const std::size_t n = store.id().size();
-  bool sizes = true;
-  ParticleStoreAccess::ForEachArray(store, [&](auto& v) { sizes = sizes && v.size() == n; });
-  std::vector<double> x0, y0, z0;
-  std::vector<uint32_t> nbr_offsets, nbr, wall_offsets;
-  std::vector<internal::ContactState> nbr_state, wall_state;
-  std::vector<internal::WallCandidate> wall_cand;
-  if (!(r.Vector(x0) && r.Vector(y0) && r.Vector(z0) && r.Vector(nbr_offsets) && r.Vector(nbr) &&
-        r.Vector(nbr_state) && r.Vector(wall_offsets) && r.Vector(wall_cand) &&
-        r.Vector(wall_state))) {
-    return corrupt("neighbour lists");
-  }
-  if (!sizes || x0.size() != n || y0.size() != n || z0.size() != n || nbr_offsets.size() != n + 1 ||
-      nbr.size() != nbr_state.size() || nbr_offsets.back() != nbr.size() ||
-      wall_offsets.size() != n + 1 || wall_cand.size() != wall_state.size() ||
-      wall_offsets.back() != wall_cand.size()) {
-    return corrupt("inconsistent sizes");
-  }
-  for (uint32_t j : nbr) {
-    if (j >= n) return corrupt("neighbour index");
-  }
-  uint32_t nwalls;
-  if (!r.Pod(nwalls) || nwalls != s.walls.size()) return corrupt("walls");
-  for (const auto& c : wall_cand) {
-    if (c.wall >= nwalls) return corrupt("wall index");
-  }
-  std::vector<internal::WallRuntime> walls = s.walls;
-  for (auto& wall : walls) {
-    if (!(ReadMotion(r, wall.motion) && r.Pod(wall.rebuild_rotation) &&
-          r.Pod(wall.rebuild_translation) && r.Pod(wall.region_center_body) &&
-          r.Pod(wall.region_radius) && r.Pod(wall.load))) {
-      return corrupt("wall state");
-    }
-  }
-  for (std::size_t k = 0; k < wall_cand.size(); ++k) {
-    const auto& wall = walls[wall_cand[k].wall];
-    if (wall.kind == internal::WallKind::kMesh &&
-        wall_cand[k].feature >= wall.mesh.triangles.size()) {
-      return corrupt("wall feature");
-    }
-  }
-  // v1 files have no ranges, and ranges of another chunk count do not fit: Partition()
-  // recomputes them (the run continues, not bitwise).
-  std::vector<uint32_t> part;
-  if (version >= 2 && !r.Vector(part, 1u << 16)) return corrupt("chunk ranges");
+  CheckpointContent c;
+  c.walls = s.walls;
+  BLENDSIM_RETURN_IF_ERROR(version >= 3 ? ReadVersion3(r, c) : ReadVersion1Or2(r, version, c));
   char end[4];
   in.read(end, 4);
-  if (!in || std::memcmp(end, "END!", 4) != 0) return corrupt("end marker");
+  if (!in || std::memcmp(end, "END!", 4) != 0) return Corrupt("end marker");
+  const std::size_t n = c.store.size();
+  auto* cpu = dynamic_cast<internal::CpuBackend*>(s.backend.get());
+  const bool own = use == CheckpointUse::kBackendStateWhenItsOwn && c.backend == s.backend->name();
+  if (c.legacy_cpu) {
+    const internal::CpuBackend::Section& l = *c.legacy_cpu;
+    BLENDSIM_RETURN_IF_ERROR(internal::CpuBackend::CheckSection(l, n, c.walls));
+    if (!(own && cpu != nullptr)) {
+      internal::HistoryFromLists(c.store.id(), l.nbr_offsets, l.nbr, l.nbr_state, l.wall_offsets,
+                                 l.wall_cand, l.wall_state, c.pairs, c.wall_history);
+    }
+  } else if (own) {
+    BLENDSIM_RETURN_IF_ERROR(s.backend->StageState(c.section, n));
+  }
 
-  s.state.store = std::move(store);
-  s.state.step = step;
-  s.counters.particle_steps = psteps;
-  s.counters.rebuilds = rebuilds;
-  s.counters.lost = lost;
-  s.state.next_id = next_id;
-  s.lists.range = range;
-  s.lists.wall_skin = wall_skin;
-  s.lists.x0 = std::move(x0);
-  s.lists.y0 = std::move(y0);
-  s.lists.z0 = std::move(z0);
-  s.lists.nbr_offsets = std::move(nbr_offsets);
-  s.lists.nbr = std::move(nbr);
-  s.lists.nbr_state = std::move(nbr_state);
-  s.lists.wall_offsets = std::move(wall_offsets);
-  s.lists.wall_cand = std::move(wall_cand);
-  s.lists.wall_state = std::move(wall_state);
-  s.walls = std::move(walls);
+  // Everything is read and fits: the run becomes the checkpoint's.
+  s.backend->SyncStore();  // the backend's rows belong to the store being replaced
+  s.state.store = std::move(c.store);
+  s.state.step = c.step;
+  s.state.next_id = c.next_id;
+  s.state.range = c.range;
+  s.counters.particle_steps = c.particle_steps;
+  s.counters.rebuilds = c.rebuilds;
+  s.counters.lost = c.lost;
+  s.walls = std::move(c.walls);
   s.UpdateWallPoses();
-  s.FillHot();
-  s.state.store_stale = false;
-  s.Partition(&part);
-  s.lists.need_rebuild = pending != 0;
+  if (own && c.legacy_cpu && cpu != nullptr) {
+    cpu->Apply(std::move(*c.legacy_cpu));
+  } else if (own && !c.legacy_cpu) {
+    s.backend->ApplyStagedState();
+  } else {
+    const std::size_t unplaced = s.backend->LoadPhysicalState(c.pairs, c.wall_history);
+    if (unplaced > 0) {
+      s.counters.warnings.push_back(
+          absl::StrCat("checkpoint: ", unplaced,
+                       " contact history entries found no neighbour-list entry and were dropped"));
+    }
+  }
   return absl::OkStatus();
 }
 

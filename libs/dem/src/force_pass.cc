@@ -1,4 +1,4 @@
-// The force pass (force_pass.h lists its steps). Simulation::Impl::ComputeForces runs the
+// The force pass (force_pass.h lists its steps). CpuBackend::ForcePass runs the
 // chunks on the threads and calls the steps; each step is a function of the pass's view and
 // the thread's scratch, inlined into the one instantiation per contact law.
 #include "force_pass.h"
@@ -12,7 +12,7 @@
 #include "absl/container/inlined_vector.h"
 #include "contact/hertz_mindlin_law.h"
 #include "contact/registry.h"
-#include "simulation_impl.h"
+#include "cpu_backend.h"
 #include "store_access.h"
 
 namespace blendsim::dem {
@@ -415,7 +415,8 @@ inline void ComputeChunkForces(const ForcePassView& v, uint32_t begin, uint32_t 
 
 // Finishes the thread's pending chunks whose dependencies are done (with `wait`, all of them,
 // spinning for the others): their ghost rows reduced, then what `after` asks for.
-void Simulation::Impl::FinishReadyChunks(PendingChunks& p, int t, AfterForces after, bool wait) {
+void internal::CpuBackend::FinishReadyChunks(PendingChunks& p, int t, AfterForces after,
+                                             bool wait) {
   uint32_t spins = 0;
   double wait_from = 0.0;
   while (!p.chunks.empty()) {
@@ -449,12 +450,12 @@ void Simulation::Impl::FinishReadyChunks(PendingChunks& p, int t, AfterForces af
 }
 
 template <int kModel>
-void Simulation::Impl::ComputeForces(AfterForces after) {
+void internal::CpuBackend::ForcePass(AfterForces after) {
   auto a = ParticleStoreAccess::Get(state.store);
   const ForcePassView view = {
       .n = state.store.size(),
-      .rows = state.hot.data(),
-      .forces = state.acc.data(),
+      .rows = packed.hot.data(),
+      .forces = packed.acc.data(),
       .material = a.material,
       .nbr_offsets = lists.nbr_offsets.data(),
       .nbr = lists.nbr.data(),
@@ -467,7 +468,7 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
       .walls = walls,
       .coeffs = config.coeffs.data(),
       .nmat = config.nmat,
-      .range = lists.range,
+      .range = state.range,
       .dt = config.dt,
   };
   const std::size_t nw = walls.size();
@@ -499,16 +500,16 @@ void Simulation::Impl::ComputeForces(AfterForces after) {
     scratch.thread_pair_contacts[t] = tc.pair_contacts;
     scratch.thread_wall_contacts[t] = tc.wall_contacts;
     if (after == AfterForces::kKickDrift) scratch.thread_max_disp2[t] = pending.max_disp2;
-    if (t == 0) counters.finish_seconds = pending.finish_seconds;
-    counters.thread_wait_seconds[t] = pending.wait_seconds;
-    counters.thread_done_time[t] = omp_get_wtime();
+    if (t == 0) timers.finish_seconds = pending.finish_seconds;
+    timers.thread_wait_seconds[t] = pending.wait_seconds;
+    timers.thread_done_time[t] = omp_get_wtime();
   }
 }
 
 // Adds the earlier chunks' contributions to the forces of chunk c's particles, in fixed chunk
 // order (bitwise reproducible). Called inside a parallel region.
-void Simulation::Impl::ReduceGhosts(int c) {
-  ForceRow* rows = state.acc.data();
+void internal::CpuBackend::ReduceGhosts(int c) {
+  ForceRow* rows = packed.acc.data();
   for (uint32_t e = schedule.plan.reduce_begin[c]; e < schedule.plan.reduce_begin[c + 1]; ++e) {
     const ForceRow& ghost = rows[schedule.plan.reduce_from[e]];
     ForceRow& row = rows[schedule.plan.reduce_to[e]];
@@ -518,7 +519,7 @@ void Simulation::Impl::ReduceGhosts(int c) {
 }
 
 // The walls' loads: the sums of their chunks' loads, in chunk order.
-void Simulation::Impl::SumWallLoads() {
+void internal::CpuBackend::SumWallLoads() {
   const std::size_t nw = walls.size();
   for (std::size_t w = 0; w < nw; ++w) {
     Vec3 f, tq;
@@ -534,23 +535,23 @@ void Simulation::Impl::SumWallLoads() {
 // Forces at the current positions and velocities (contact loop, ghost rows reduced, wall
 // loads), and what `after` asks for. The force loop is instantiated per contact law when every
 // pair has the same law (uniform_model), else once with the law dispatched per contact.
-void Simulation::Impl::ComputeAllForces(AfterForces after) {
-  state.store_stale = true;
+void internal::CpuBackend::ComputeAllForces(AfterForces after) {
+  packed.store_stale = true;
   schedule.force_queue.Reset(schedule.threads, schedule.chunks);
   ++schedule.force_pass;
   if (config.uniform_model >= 0) {
     [&]<int... K>(std::integer_sequence<int, K...>) {
-      ((config.uniform_model == K ? (ComputeForces<K>(after), true) : false) || ...);
+      ((config.uniform_model == K ? (ForcePass<K>(after), true) : false) || ...);
     }
     (std::make_integer_sequence<int, internal::ContactLaws::kCount>{});
   } else {
-    ComputeForces<-1>(after);
+    ForcePass<-1>(after);
   }
   const double t_joined = omp_get_wtime();
   counters.pair_contacts = counters.wall_contacts = 0;
   for (int t = 0; t < schedule.threads; ++t) {
     counters.seconds_waiting +=
-        counters.thread_wait_seconds[t] + (t_joined - counters.thread_done_time[t]);
+        timers.thread_wait_seconds[t] + (t_joined - timers.thread_done_time[t]);
     counters.pair_contacts += scratch.thread_pair_contacts[t];
     counters.wall_contacts += scratch.thread_wall_contacts[t];
   }

@@ -9,7 +9,7 @@
 //     ScatterPairForces          pass 3: each pair's force on i, and on j's row, in list order;
 //     AddWallContacts            the particle's wall and mesh-feature contacts;
 //   then, once the chunks it depends on are done, the chunk's ghost rows are reduced into its
-//   particles' rows and the chunk is kicked (Simulation::Impl::FinishReadyChunks).
+//   particles' rows and the chunk is kicked (CpuBackend::FinishReadyChunks).
 // Every sum runs in an order fixed by the chunks and the lists, never by the threads.
 #ifndef BLENDSIM_DEM_SRC_FORCE_PASS_H_
 #define BLENDSIM_DEM_SRC_FORCE_PASS_H_

@@ -3,7 +3,7 @@
 // The state a step reads and writes lives in the particle rows (position, radius, velocity,
 // 1/m, angular velocity, 1/I) and the force rows (the reduced force and torque of the last
 // evaluation, packed_rows.h); the store's SoA arrays are brought up to date only when somebody
-// looks (Simulation::Impl::SyncStore), so a step streams 144 bytes per particle instead of the
+// looks (CpuBackend::SyncStore), so a step streams 144 bytes per particle instead of the
 // ~400 that the store's 18 arrays plus the mirror cost. The second half kick of step k and the
 // first half kick and drift of step k+1 run together, chunk by chunk, inside the force pass
 // (AfterForces::kKickDrift): a chunk is kicked as soon as its forces are final, by the thread

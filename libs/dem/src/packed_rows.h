@@ -1,6 +1,6 @@
 // The step state packed per particle: what the force loop and the kicks read and write, in
 // rows, so that reading a neighbour touches 1.5 cache lines instead of one line per array of
-// the store. Simulation::Impl::FillHot fills the rows from the store, SyncStore copies them
+// the store. CpuBackend::FillHot fills the rows from the store, SyncStore copies them
 // back.
 #ifndef BLENDSIM_DEM_SRC_PACKED_ROWS_H_
 #define BLENDSIM_DEM_SRC_PACKED_ROWS_H_

@@ -1,9 +1,7 @@
 #include "physical_state.h"
 
 #include <algorithm>
-#include <cstring>
 #include <numeric>
-#include <tuple>
 
 #include "simulation_impl.h"
 
@@ -15,15 +13,6 @@ class SimulationInternals {
 };
 
 namespace internal {
-namespace {
-
-bool Empty(const ContactState& s) {
-  static constexpr ContactState kEmpty{};
-  return std::memcmp(&s, &kEmpty, sizeof s) == 0;
-}
-
-}  // namespace
-
 PhysicalState CapturePhysicalState(const Simulation& simulation) {
   const ParticleStore& p = simulation.particles();  // brings the store up to date
   const Simulation::Impl& m = SimulationInternals::Of(simulation);
@@ -47,36 +36,7 @@ PhysicalState CapturePhysicalState(const Simulation& simulation) {
     s.inv_inertia_1_kg_m2.push_back(p.inv_inertia()[i]);
     s.material.push_back(p.material()[i]);
   }
-  const auto id = p.id();
-  for (std::size_t i = 0; i + 1 < m.lists.nbr_offsets.size(); ++i) {
-    for (uint32_t k = m.lists.nbr_offsets[i]; k < m.lists.nbr_offsets[i + 1]; ++k) {
-      ContactState state = m.lists.nbr_state[k];
-      if (Empty(state)) continue;
-      uint64_t a = id[i], b = id[m.lists.nbr[k]];
-      if (a > b) {  // the spring of b relative to a is the opposite one (exact)
-        std::swap(a, b);
-        state.tangential_spring = -state.tangential_spring;
-      }
-      s.pair_history.push_back({.id_a = a, .id_b = b, .state = state});
-    }
-  }
-  std::sort(s.pair_history.begin(), s.pair_history.end(),
-            [](const PairHistory& x, const PairHistory& y) {
-              return std::tie(x.id_a, x.id_b) < std::tie(y.id_a, y.id_b);
-            });
-  for (std::size_t i = 0; i + 1 < m.lists.wall_offsets.size(); ++i) {
-    for (uint32_t k = m.lists.wall_offsets[i]; k < m.lists.wall_offsets[i + 1]; ++k) {
-      if (Empty(m.lists.wall_state[k])) continue;
-      s.wall_history.push_back({.id = id[i],
-                                .wall = m.lists.wall_cand[k].wall,
-                                .feature = m.lists.wall_cand[k].feature,
-                                .state = m.lists.wall_state[k]});
-    }
-  }
-  std::sort(s.wall_history.begin(), s.wall_history.end(),
-            [](const WallHistory& x, const WallHistory& y) {
-              return std::tie(x.id, x.wall, x.feature) < std::tie(y.id, y.wall, y.feature);
-            });
+  m.backend->ExportHistory(s.pair_history, s.wall_history);
   for (int w = 0; w < simulation.num_walls(); ++w) {
     s.wall_pose.push_back(simulation.wall_pose(w));
     s.wall_load.push_back(simulation.wall_load(w));

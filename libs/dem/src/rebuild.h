@@ -1,6 +1,6 @@
 // Steps of the neighbour-list rebuild that are functions of their inputs alone: which
 // particles stay, and the contact history that follows its pairs and wall candidates through
-// the reordering. Simulation::Impl::Rebuild sorts the kept particles, builds the new lists
+// the reordering. CpuBackend::Rebuild sorts the kept particles, builds the new lists
 // and calls these between.
 #ifndef BLENDSIM_DEM_SRC_REBUILD_H_
 #define BLENDSIM_DEM_SRC_REBUILD_H_

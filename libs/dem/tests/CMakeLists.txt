@@ -5,6 +5,9 @@ blendsim_test(dem_unit_test LABELS unit
           rebuild_test.cc golden_state_test.cc memory_report_test.cc
   DEPS blendsim_dem)
 target_include_directories(dem_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
+# Checkpoint files written by earlier versions of the engine (golden_state_test.cc).
+target_compile_definitions(dem_unit_test PRIVATE
+  BLENDSIM_DEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 blendsim_test(dem_physics_test LABELS physics TIMEOUT 300
   SOURCES impact_test.cc rolling_jkr_test.cc conservation_test.cc mesh_neighbor_test.cc

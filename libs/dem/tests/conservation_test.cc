@@ -485,30 +485,6 @@ TEST(Checkpoint, ResumedRunKeepsTheChunkRangesOfTheRunThatWroteIt) {
   EXPECT_TRUE(SameState(*straight, *resumed));
 }
 
-// Version 1 files (before the ranges were saved) still load; the ranges are recomputed.
-TEST(Checkpoint, VersionOneFileLoadsAndRecomputesTheRanges) {
-  auto first = MustCreate(DrumConfig(2));
-  first->Step(50);
-  std::stringstream buffer;
-  ASSERT_TRUE(first->WriteCheckpoint(buffer).ok());
-  std::string v2 = buffer.str();
-  const std::size_t ranges = 8 + 4 * first->stats().chunk_ranges.size();  // u64 count + u32s
-  std::string v1 = v2.substr(0, v2.size() - 4 - ranges) + "END!";
-  const uint32_t one = 1;
-  std::memcpy(v1.data() + 8, &one, 4);
-  std::stringstream old(v1);
-  auto resumed = MustCreate(DrumConfig(2));
-  ASSERT_TRUE(resumed->ReadCheckpoint(old).ok());
-  EXPECT_EQ(resumed->step_count(), 50);
-  EXPECT_EQ(resumed->stats().chunk_ranges.size(), first->stats().chunk_ranges.size());
-  resumed->Step(10);
-  EXPECT_EQ(resumed->step_count(), 60);
-  const uint32_t three = 3;
-  std::memcpy(v2.data() + 8, &three, 4);
-  std::stringstream future(v2);
-  EXPECT_EQ(resumed->ReadCheckpoint(future).code(), absl::StatusCode::kInvalidArgument);
-}
-
 TEST(Checkpoint, RefusesCheckpointOfDifferentConfig) {
   auto a = MustCreate(DrumConfig(1));
   a->Step(10);

@@ -19,9 +19,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
 #include <ostream>
 #include <random>
 #include <span>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -315,6 +319,173 @@ TEST(GoldenStateHash, ChangesWithOneBitOfTheHistory) {
   std::memcpy(&a, &bits, sizeof bits);
   EXPECT_NE(HashState(changed), o.hash);
   EXPECT_EQ(HashState(o.state), o.hash);
+}
+
+// A checkpoint of format version 2, written by the engine of commit 73a384d (before the
+// backend seam) from the jkr_with_hertz_mindlin drum: created, every particle but those with
+// x < -8 mm and z < -12 mm removed (312 stay), 3000 steps (60 touching pairs, 46 wall
+// contacts), WriteCheckpointFile. That engine's hashes of its physical state then, and after
+// 200 more steps.
+constexpr char kCheckpointV2[] = BLENDSIM_DEM_TEST_DATA "/checkpoint_v2_golden_drum.bin";
+constexpr uint64_t kCheckpointV2Hash = 0x4e5c5ad83720038c;
+constexpr uint64_t kCheckpointV2HashAfter200 = 0xbb17a485f97156dc;
+
+std::unique_ptr<Simulation> RestoreFile(const std::string& path, Simulation::CheckpointUse use) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in) << path;
+  auto sim = Simulation::Restore(GoldenDrum(kCases[4], 2), in, use);
+  EXPECT_TRUE(sim.ok()) << sim.status();
+  return sim.ok() ? std::move(*sim) : nullptr;
+}
+
+// The largest distance between the positions of the same particle in two states [m].
+double LargestPositionGap(const internal::PhysicalState& a, const internal::PhysicalState& b) {
+  EXPECT_EQ(a.id, b.id);
+  double gap = 0.0;
+  for (std::size_t i = 0; i < a.id.size() && i < b.id.size(); ++i) {
+    gap = std::max(gap, Norm(a.position_m[i] - b.position_m[i]));
+  }
+  return gap;
+}
+
+// The version 2 file resumes on the CPU backend from its lists, bit for bit as the engine
+// that wrote it continued.
+TEST(CheckpointVersion2, ResumesBitForBitAsTheEngineThatWroteItContinued) {
+  auto sim = RestoreFile(kCheckpointV2, Simulation::CheckpointUse::kBackendStateWhenItsOwn);
+  ASSERT_NE(sim, nullptr);
+  EXPECT_EQ(sim->step_count(), 3000);
+  EXPECT_EQ(absl::StrFormat("%016x", HashState(internal::CapturePhysicalState(*sim))),
+            absl::StrFormat("%016x", kCheckpointV2Hash));
+  sim->Step(200);
+  EXPECT_EQ(absl::StrFormat("%016x", HashState(internal::CapturePhysicalState(*sim))),
+            absl::StrFormat("%016x", kCheckpointV2HashAfter200));
+}
+
+// Resumed from its physical state alone (the path of a backend that did not write it), the
+// version 2 file gives the same physical state exactly, and after 200 steps positions within
+// 1e-12 m (1e-9 of a radius) of the bitwise continuation: the lists are built afresh, so the
+// sums run in another order.
+TEST(CheckpointVersion2, ResumesFromItsPhysicalStateToRounding) {
+  auto own = RestoreFile(kCheckpointV2, Simulation::CheckpointUse::kBackendStateWhenItsOwn);
+  auto physical = RestoreFile(kCheckpointV2, Simulation::CheckpointUse::kPhysicalState);
+  ASSERT_NE(own, nullptr);
+  ASSERT_NE(physical, nullptr);
+  const internal::PhysicalState at = internal::CapturePhysicalState(*physical);
+  EXPECT_EQ(absl::StrFormat("%016x", HashState(at)), absl::StrFormat("%016x", kCheckpointV2Hash));
+  EXPECT_EQ(at.pair_history.size(), 60u);
+  EXPECT_EQ(at.wall_history.size(), 46u);
+  EXPECT_TRUE(physical->warnings().empty() ||
+              physical->warnings().back().find("dropped") == std::string::npos);
+  own->Step(200);
+  physical->Step(200);
+  const internal::PhysicalState a = internal::CapturePhysicalState(*own);
+  const internal::PhysicalState b = internal::CapturePhysicalState(*physical);
+  const double gap = LargestPositionGap(a, b);
+  RecordProperty("largest_position_gap_m", absl::StrFormat("%.3g", gap));
+  EXPECT_LT(gap, 1e-12);
+  EXPECT_EQ(a.pair_history.size(), b.pair_history.size());
+}
+
+// A version 3 checkpoint holds the physical state and the backend's section: it resumes bit for
+// bit from the section, and from the physical state to the same state exactly at the restore.
+TEST(CheckpointVersion3, ResumesFromTheBackendSectionOrFromThePhysicalState) {
+  auto created = Simulation::Create(GoldenDrum(kCases[4], 2));
+  ASSERT_TRUE(created.ok()) << created.status();
+  Simulation& sim = **created;
+  sim.Step(300);
+  std::stringstream checkpoint;
+  ASSERT_TRUE(sim.WriteCheckpoint(checkpoint).ok());
+  const uint64_t at = HashState(internal::CapturePhysicalState(sim));
+  sim.Step(100);
+  const internal::PhysicalState continued = internal::CapturePhysicalState(sim);
+  for (const auto use : {Simulation::CheckpointUse::kBackendStateWhenItsOwn,
+                         Simulation::CheckpointUse::kPhysicalState}) {
+    std::stringstream in(checkpoint.str());
+    auto restored = Simulation::Restore(GoldenDrum(kCases[4], 2), in, use);
+    ASSERT_TRUE(restored.ok()) << restored.status();
+    EXPECT_EQ(HashState(internal::CapturePhysicalState(**restored)), at);
+    (*restored)->Step(100);
+    const internal::PhysicalState s = internal::CapturePhysicalState(**restored);
+    if (use == Simulation::CheckpointUse::kBackendStateWhenItsOwn) {
+      EXPECT_EQ(HashState(s), HashState(continued));
+    } else {
+      const double gap = LargestPositionGap(s, continued);
+      RecordProperty("largest_position_gap_m", absl::StrFormat("%.3g", gap));
+      EXPECT_LT(gap, 1e-12);
+    }
+  }
+}
+
+// A backend section that does not fit is refused before anything changes.
+TEST(CheckpointVersion3, RefusesACorruptBackendSectionAndKeepsTheRun) {
+  auto created = Simulation::Create(GoldenDrum(kCases[2], 2));
+  ASSERT_TRUE(created.ok()) << created.status();
+  Simulation& sim = **created;
+  sim.Step(50);
+  std::stringstream checkpoint;
+  ASSERT_TRUE(sim.WriteCheckpoint(checkpoint).ok());
+  std::string bytes = checkpoint.str();
+  // The section follows the backend's name (u64 3, "cpu") and its own length (u64): u32
+  // version, f64 wall skin, u8 pending, then x0's count, n. Make that n + 1.
+  const std::string name("\x03\0\0\0\0\0\0\0cpu", 11);
+  const std::size_t at = bytes.rfind(name);
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t count_at = at + name.size() + 8 + 4 + 8 + 1;
+  uint64_t count;
+  std::memcpy(&count, bytes.data() + count_at, sizeof count);
+  ASSERT_EQ(count, sim.particles().size());
+  ++count;
+  std::memcpy(bytes.data() + count_at, &count, sizeof count);
+  sim.Step(10);
+  const uint64_t before = HashState(internal::CapturePhysicalState(sim));
+  std::stringstream in(bytes);
+  const absl::Status status = sim.ReadCheckpoint(in);
+  EXPECT_EQ(status.code(), absl::StatusCode::kDataLoss) << status;
+  EXPECT_NE(status.message().find("cpu backend section"), std::string::npos) << status;
+  EXPECT_EQ(sim.step_count(), 60);
+  EXPECT_EQ(HashState(internal::CapturePhysicalState(sim)), before);
+}
+
+// A version 1 file is a version 2 file without the chunk ranges: made here from the version 2
+// file. It loads, its ranges are drawn again, and it runs on; a version above 3 is refused.
+TEST(CheckpointVersion1, LoadsAndRecomputesTheRanges) {
+  std::ifstream file(kCheckpointV2, std::ios::binary);
+  ASSERT_TRUE(file) << kCheckpointV2;
+  const std::string v2((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  // The ranges of one chunk: u64 count 2, u32 0, u32 n (312), before "END!".
+  const std::size_t ranges = 8 + 4 * 2;
+  uint32_t n;
+  std::memcpy(&n, v2.data() + v2.size() - 8, 4);
+  ASSERT_EQ(n, 312u);
+  std::string v1 = v2.substr(0, v2.size() - 4 - ranges) + "END!";
+  const uint32_t one = 1;
+  std::memcpy(v1.data() + 8, &one, 4);
+  std::stringstream old(v1);
+  auto resumed = Simulation::Restore(GoldenDrum(kCases[4], 2), old);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ((*resumed)->step_count(), 3000);
+  EXPECT_EQ((*resumed)->stats().chunk_ranges, (std::vector<uint32_t>{0, 312}));
+  EXPECT_EQ(HashState(internal::CapturePhysicalState(**resumed)), kCheckpointV2Hash);
+  (*resumed)->Step(10);
+  EXPECT_EQ((*resumed)->step_count(), 3010);
+  std::string future = v2;
+  const uint32_t four = 4;
+  std::memcpy(future.data() + 8, &four, 4);
+  std::stringstream in(future);
+  const absl::Status status = (*resumed)->ReadCheckpoint(in);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+  EXPECT_EQ((*resumed)->step_count(), 3010);
+}
+
+TEST(Backend, AnUnknownBackendIsRefusedNamingTheField) {
+  SimulationConfig config = GoldenDrum(kCases[2], 1);
+  config.options.backend = "cuda";
+  const auto sim = Simulation::Create(std::move(config));
+  ASSERT_FALSE(sim.ok());
+  EXPECT_EQ(sim.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(sim.status().message().find("options.backend must be one of cpu; got \"cuda\""),
+            std::string::npos)
+      << sim.status();
 }
 
 }  // namespace

@@ -62,6 +62,7 @@ dem::SimulationOptions ToSimulationOptions(const v1::EngineSettings& engine, int
   options.num_threads = threads_override > 0 ? threads_override : engine.threads();
   options.num_chunks = engine.chunks();
   options.thread_independent_chunks = engine.thread_independent_chunks();
+  if (!engine.backend().empty()) options.backend = engine.backend();
   options.coulomb_cap = engine.coulomb_cap() == v1::EngineSettings::COULOMB_CAP_ELASTIC_NORMAL_FORCE
                             ? dem::SimulationOptions::CoulombCap::kElasticNormalForce
                             : dem::SimulationOptions::CoulombCap::kTotalNormalForce;

@@ -1,8 +1,10 @@
 // Structural validation of a JobSpec: every error at once, each with its field path and the
 // allowed range. Defaults (a 0 that means "use the default") are accepted here.
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -495,6 +497,13 @@ absl::Status ValidateJobSpec(const v1::JobSpec& spec) {
   e.RequireInRange("engine.threads", eng.threads(), 0, 1024);
   e.RequireInRange("engine.chunks", eng.chunks(), 0, dem::SimulationOptions::kMaxChunks);
   e.RequireInRange("engine.skin_m", eng.skin_m(), 0.0, 1.0);
+  if (!eng.backend().empty()) {
+    const std::vector<std::string> backends = dem::EngineBackendNames();
+    if (std::find(backends.begin(), backends.end(), eng.backend()) == backends.end()) {
+      e.Add("engine.backend", absl::StrCat("must be one of ", absl::StrJoin(backends, ", "),
+                                           " (or empty: cpu), got \"", eng.backend(), "\""));
+    }
+  }
 
   const auto& out = spec.output();
   e.RequireInRange("output.save_interval_s", out.save_interval_s(), 0.0, kMaxSimulatedTimeS);

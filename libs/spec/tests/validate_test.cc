@@ -10,6 +10,7 @@
 #include "blendsim/spec/plan.h"
 #include "blendsim/spec/spec_io.h"
 #include "blendsim/spec/sweep.h"
+#include "blendsim/spec/translate.h"
 
 namespace blendsim::spec {
 namespace {
@@ -115,6 +116,18 @@ TEST(ValidateJobSpec, ReportsEveryBadFieldWithPathAndRange) {
                 "simulation.particles[0].radius_m must be in", "got 0",
                 "simulation.particles[0].material names unknown material \"sand\"",
                 "simulation.duration_s must be in", "engine.chunks must be in [0, 4096], got -2"});
+}
+
+// engine.backend names a registered backend; empty is the CPU one.
+TEST(ValidateJobSpec, EngineBackendMustBeARegisteredOne) {
+  v1::JobSpec spec = Parse(ValidSimulation());
+  EXPECT_TRUE(ValidateJobSpec(spec).ok());
+  EXPECT_EQ(ToSimulationOptions(spec.engine(), 0).backend, "cpu");
+  spec.mutable_engine()->set_backend("cpu");
+  EXPECT_TRUE(ValidateJobSpec(spec).ok());
+  spec.mutable_engine()->set_backend("cuda");
+  ExpectErrors(ValidateJobSpec(spec),
+               {"engine.backend must be one of cpu (or empty: cpu), got \"cuda\""});
 }
 
 TEST(ValidateJobSpec, DuplicateMaterialNameIsRefused) {

@@ -82,6 +82,10 @@ struct SimulationOptions {
   // default.
   enum class CoulombCap { kTotalNormalForce, kElasticNormalForce };
   CoulombCap coulomb_cap = CoulombCap::kTotalNormalForce;
+  // The backend that steps the run (lists, force pass, integration; docs/dem.md "Backends"):
+  // "cpu", the OpenMP backend. Not part of the checkpoint fingerprint: a checkpoint resumes
+  // on any backend, bit for bit on the one that wrote it.
+  std::string backend = "cpu";
 };
 
 struct SimulationConfig {
@@ -195,7 +199,13 @@ class Simulation {
   // binary format. Restore into a Simulation created from the same config (checked by a
   // fingerprint of materials, walls and options; particles may differ, they are replaced).
   absl::Status WriteCheckpoint(std::ostream& out) const;
-  absl::Status ReadCheckpoint(std::istream& in);
+  // What a restore takes from a checkpoint: the backend's own section when this simulation's
+  // backend wrote it (the run continues bit for bit), else the physical state (particles,
+  // walls, time, contact history by body ids: the run continues to rounding, docs/dem.md
+  // "Checkpoints"); or always the physical state.
+  enum class CheckpointUse { kBackendStateWhenItsOwn, kPhysicalState };
+  absl::Status ReadCheckpoint(std::istream& in,
+                              CheckpointUse use = CheckpointUse::kBackendStateWhenItsOwn);
   absl::Status WriteCheckpointFile(const std::string& path) const;
   absl::Status ReadCheckpointFile(const std::string& path);
   // Create + ReadCheckpoint without placing config.particles first: they are validated and
@@ -203,8 +213,9 @@ class Simulation {
   // matches), then the checkpoint's particles are the run's. For runs whose initial placement
   // costs more than a restore should (a blending job's filling: 1.5-2 minutes for the pilot
   // V-blender's charge).
-  static absl::StatusOr<std::unique_ptr<Simulation>> Restore(SimulationConfig config,
-                                                             std::istream& checkpoint);
+  static absl::StatusOr<std::unique_ptr<Simulation>> Restore(
+      SimulationConfig config, std::istream& checkpoint,
+      CheckpointUse use = CheckpointUse::kBackendStateWhenItsOwn);
 
   class Impl;
 
@@ -214,6 +225,9 @@ class Simulation {
   explicit Simulation(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// The names SimulationOptions::backend takes, in registry order ("cpu" first).
+std::vector<std::string> EngineBackendNames();
 
 // Rayleigh time of a sphere [s]: pi R sqrt(rho / G) / (0.1631 nu + 0.8766).
 double RayleighTime(double radius_m, double density_kg_m3, double shear_modulus_pa,
