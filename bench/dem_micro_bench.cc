@@ -1,5 +1,6 @@
 // Micro-benchmarks of the DEM engine's two hot paths: a full step of a dense bed (dominated
-// by the contact force loop) and the hierarchical-grid neighbour build.
+// by the contact force loop; one case per contact law) and the hierarchical-grid neighbour
+// build.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -12,11 +13,16 @@ namespace {
 using blendsim::dem::Vec3;
 namespace dem = blendsim::dem;
 
+// The contact law of a bed: Hertz-Mindlin; JKR with a surface energy of 0.05 J/m^2 (pull-off
+// force 3 pi gamma R* = 0.24 mN, four times a sphere's weight: a cohesive bed); the linear
+// spring-dashpot at k_n = 2000 N/m (12 steps per contact at dt = 1e-5 s).
+enum class BedLaw { kHertzMindlin, kJkr, kLinearSpring };
+
 // n^3 spheres (R = 1 mm, +-5 % radii, 2.1 mm apart) in a box of planes, settled briefly under
 // gravity. `packed`: 2 mm apart and radii 1 mm +-0.2 %, so that about half of the lattice
 // neighbours start in contact (overlaps of at most 4 um, 0.4 % of a radius).
 std::unique_ptr<dem::Simulation> MakeBed(int side, int threads, int settle_steps = 3000,
-                                         bool packed = false) {
+                                         bool packed = false, BedLaw law = BedLaw::kHertzMindlin) {
   dem::SimulationConfig c;
   dem::Material m;
   m.name = "m";
@@ -27,6 +33,13 @@ std::unique_ptr<dem::Simulation> MakeBed(int side, int threads, int settle_steps
   p.restitution = 0.3;
   p.static_friction = 0.4;
   p.rolling_friction = 0.2;
+  if (law == BedLaw::kJkr) {
+    p.contact_model = "hertz_mindlin_jkr";
+    m.surface_energy_j_m2 = 0.05;
+  } else if (law == BedLaw::kLinearSpring) {
+    p.contact_model = "linear_spring_dashpot";
+    p.parameters["normal_stiffness_n_m"] = 2000.0;
+  }
   m.self = p;
   c.materials.materials.push_back(m);
   c.options.time_step_s = 1e-5;
@@ -58,15 +71,22 @@ std::unique_ptr<dem::Simulation> MakeBed(int side, int threads, int settle_steps
   return sim;
 }
 
-void BM_StepDenseBed(benchmark::State& state) {
-  auto sim = MakeBed(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+// The dense bed of one law (args: side, threads), 10 steps an iteration.
+void StepBedOfLaw(benchmark::State& state, BedLaw law) {
+  auto sim = MakeBed(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), 3000,
+                     /*packed=*/false, law);
   const int64_t n = static_cast<int64_t>(sim->particles().size());
   for (auto _ : state) sim->Step(10);
   state.SetItemsProcessed(state.iterations() * 10 * n);  // particle-steps
   state.counters["contacts_per_particle"] =
       double(sim->stats().pair_contacts + sim->stats().wall_contacts) / n;
 }
+void BM_StepDenseBed(benchmark::State& state) { StepBedOfLaw(state, BedLaw::kHertzMindlin); }
+void BM_StepCohesiveBed(benchmark::State& state) { StepBedOfLaw(state, BedLaw::kJkr); }
+void BM_StepLinearSpringBed(benchmark::State& state) { StepBedOfLaw(state, BedLaw::kLinearSpring); }
 BENCHMARK(BM_StepDenseBed)->Args({22, 1})->Args({22, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepCohesiveBed)->Args({22, 1})->Args({22, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepLinearSpringBed)->Args({22, 1})->Args({22, 2})->Unit(benchmark::kMillisecond);
 
 // A million particles (a packed 100^3 bed after 600 steps under gravity; the study's
 // pilot-scale beds hold 179k-802k): that they fit, the heap per particle, and the speed.

@@ -8,8 +8,7 @@ blendsim_library(blendsim_dem
     src/config_validation.cc
     src/cpu_backend.cc
     src/force_pass.cc
-    src/contact/hertz_mindlin.cc
-    src/contact/hertz_mindlin_jkr.cc
+    src/contact/batch_kernel.cc
     src/contact/registry.cc
     src/materials.cc
     src/neighbor.cc
@@ -26,11 +25,11 @@ target_include_directories(blendsim_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The force loop is the hot path: -O3 regardless of the build type's default.
 target_compile_options(blendsim_dem PRIVATE -O3)
 
-# Hertz-Mindlin's batch kernel, one variant per instruction set
-# (src/contact/hertz_mindlin_batch.h): the same source compiled with each variant's flags into
-# a differently named function. The variants link blendsim_flags, not blendsim_warnings:
-# -march=native would override their instruction sets. HertzMindlin::EvaluateBatch calls the
-# one ChooseBatchKernel picks (cpu_supports there checks the same flags as below).
+# The contact laws' batch kernels, one variant per instruction set
+# (src/contact/batch_kernel.h): the same source compiled with each variant's flags into
+# differently named functions. The variants link blendsim_flags, not blendsim_warnings:
+# -march=native would override their instruction sets. The laws' EvaluateBatch call the
+# variant ChooseBatchKernel picks (cpu_supports there checks the same flags as below).
 if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   message(FATAL_ERROR "blendsim_dem's batch kernel has variants for x86-64 only, "
                       "not ${CMAKE_SYSTEM_PROCESSOR}")
@@ -41,12 +40,12 @@ set(_kernel_flags_Avx512 -march=x86-64 -mavx2 -mfma -mavx512f -mavx512cd -mavx51
                          -mavx512dq)
 foreach(variant Sse2 Avx2 Avx512)
   set(kernel blendsim_dem_kernel_${variant})
-  add_library(${kernel} OBJECT src/contact/hertz_mindlin_batch.cc)
+  add_library(${kernel} OBJECT src/contact/batch_kernel_body.cc)
   target_include_directories(${kernel} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
                                                ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(${kernel} PRIVATE blendsim_flags blendsim_common absl::status
                                           absl::statusor)
-  target_compile_definitions(${kernel} PRIVATE BLENDSIM_BATCH_KERNEL=HertzMindlinBatch${variant})
+  target_compile_definitions(${kernel} PRIVATE BLENDSIM_BATCH_VARIANT=${variant})
   target_compile_options(${kernel} PRIVATE -O3 ${_kernel_flags_${variant}})
   if(BLENDSIM_NATIVE AND NOT BLENDSIM_SANITIZE)
     target_compile_options(${kernel} PRIVATE -mtune=native)

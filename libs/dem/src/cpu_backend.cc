@@ -14,7 +14,7 @@
 #include "binary_io.h"
 #include "blendsim/common/status_macros.h"
 #include "buffers.h"
-#include "contact/hertz_mindlin_batch.h"
+#include "contact/batch_kernel.h"
 #include "rebuild.h"
 #include "store_access.h"
 

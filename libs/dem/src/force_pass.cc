@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "absl/container/inlined_vector.h"
-#include "contact/hertz_mindlin_law.h"
+#include "contact/particle_pair.h"
 #include "contact/registry.h"
 #include "cpu_backend.h"
 #include "store_access.h"
@@ -127,8 +127,11 @@ inline uint32_t SelectTouchingCandidates(const ForcePassView& v, uint32_t i0, ui
 }
 
 // The batch kernel's inputs of the touching pairs of particles [i0, i1) (ContactBatch's
-// fields), from the packed rows and the history; per-pair coefficients unless one material.
+// fields), from the packed rows and the history the law keeps (kTraits); per-pair coefficients
+// (the law's GatherBatchCoefficients) unless one material.
+template <typename Law>
 inline void GatherKernelInputs(const ForcePassView& v, uint32_t i0, uint32_t i1, PairBatch& pb) {
+  constexpr bool kContactRadius = (Law::kTraits.history & ContactState::kHistoryContactRadius) != 0;
   using B = ContactBatch;
   B& cb = pb.soa;
   cb.uniform = v.nmat == 1;
@@ -154,6 +157,8 @@ inline void GatherKernelInputs(const ForcePassView& v, uint32_t i0, uint32_t i1,
   double* const in_sx = cb[B::kSx];
   double* const in_sy = cb[B::kSy];
   double* const in_sz = cb[B::kSz];
+  double* const in_a = cb[B::kContactRadius];
+  double* const in_active = cb[B::kActive];
   const uint32_t* bk = pb.k.data();
   uint32_t cc = 0;
   for (uint32_t i = i0; i < i1; ++i) {
@@ -180,36 +185,39 @@ inline void GatherKernelInputs(const ForcePassView& v, uint32_t i0, uint32_t i1,
       in_wjx[cc] = p_j.angular_velocity.x;
       in_wjy[cc] = p_j.angular_velocity.y;
       in_wjz[cc] = p_j.angular_velocity.z;
-      const Vec3& sp = v.nbr_state[k].tangential_spring;
+      const ContactState& sk = v.nbr_state[k];
+      const Vec3& sp = sk.tangential_spring;
       in_sx[cc] = sp.x;
       in_sy[cc] = sp.y;
       in_sz[cc] = sp.z;
+      if constexpr (kContactRadius) in_a[cc] = static_cast<double>(sk.contact_radius);
+      if constexpr (Law::kTraits.cohesive) in_active[cc] = sk.active() ? 1.0 : 0.0;
       if (v.nmat != 1) {
-        const ContactCoefficients& c = v.coeffs[mi * v.nmat + v.material[j]];
-        cb[B::kYoungs][cc] = c.youngs;
-        cb[B::kShear][cc] = c.shear;
-        cb[B::kDamping][cc] = c.damping;
-        cb[B::kFriction][cc] = c.friction;
-        cb[B::kRolling][cc] = c.rolling;
-        cb[B::kTangentialDamping][cc] = c.tangential_damping_ratio;
+        Law::GatherBatchCoefficients(v.coeffs[mi * v.nmat + v.material[j]], cb, cc);
       }
     }
   }
 }
 
-// The kernel's new history of the batch's m touching candidates: the spring and the contact
-// flag of those in contact, an empty state for the others.
+// The kernel's new history of the batch's m touching candidates: the spring (and the contact
+// radius, where the law keeps it) and the contact flag of those in contact, an empty state for
+// the others.
+template <typename Law>
 inline void StoreKernelHistory(const ForcePassView& v, uint32_t m, PairBatch& pb) {
   using B = ContactBatch;
   B& cb = pb.soa;
   const double* const o_sx = cb[B::kNsx];
   const double* const o_sy = cb[B::kNsy];
   const double* const o_sz = cb[B::kNsz];
+  const double* const o_a = cb[B::kNewContactRadius];
   const double* const o_ok = cb[B::kOk];
   for (uint32_t q = 0; q < m; ++q) {
     ContactState& sk = v.nbr_state[pb.k[q]];
     if (o_ok[q] != 0.0) {
       sk.tangential_spring = Vec3{o_sx[q], o_sy[q], o_sz[q]};
+      if constexpr ((Law::kTraits.history & ContactState::kHistoryContactRadius) != 0) {
+        sk.contact_radius = static_cast<float>(o_a[q]);
+      }
       sk.flags |= ContactState::kInContact;
     } else {
       sk = ContactState{};
@@ -218,17 +226,20 @@ inline void StoreKernelHistory(const ForcePassView& v, uint32_t m, PairBatch& pb
   }
 }
 
-// Pass 2 for a law with a batch kernel (Hertz-Mindlin): gather, kernel, history.
+// Pass 2 for a law with a batch kernel (every law of the registry; batch_kernel.h): gather,
+// kernel, history.
 template <int kModel>
 inline void EvaluatePairsInKernel(const ForcePassView& v, uint32_t i0, uint32_t i1, uint32_t m,
                                   PairBatch& pb) {
-  GatherKernelInputs(v, i0, i1, pb);
-  internal::LawAt<kModel>::EvaluateBatch(pb.soa);
-  StoreKernelHistory(v, m, pb);
+  using Law = internal::LawAt<kModel>;
+  GatherKernelInputs<Law>(v, i0, i1, pb);
+  Law::EvaluateBatch(pb.soa);
+  StoreKernelHistory<Law>(v, m, pb);
 }
 
-// Pass 2 for any law, one pair at a time: the pair's geometry and its accumulation terms as
-// the batch kernel computes them (contact/hertz_mindlin_law.h), outputs into pb.soa.
+// Pass 2 for any law, one pair at a time (a run whose pairs have more than one law): the pair's
+// geometry and its accumulation terms as the batch kernels compute them
+// (contact/particle_pair.h), outputs into pb.soa.
 template <int kModel>
 inline void EvaluatePairsOneByOne(const ForcePassView& v, uint32_t i0, uint32_t i1, PairBatch& pb,
                                   ContactForces& out) {

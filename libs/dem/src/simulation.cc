@@ -16,7 +16,7 @@
 #include "blendsim/common/status_macros.h"
 #include "buffers.h"
 #include "config_validation.h"
-#include "contact/hertz_mindlin_batch.h"
+#include "contact/batch_kernel.h"
 #include "contact/hertz_mindlin_law.h"
 #include "contact/registry.h"
 #include "rebuild.h"

@@ -2,7 +2,7 @@
 blendsim_test(dem_unit_test LABELS unit
   SOURCES materials_test.cc stl_test.cc config_test.cc chunk_queue_test.cc hertz_batch_test.cc
           law_parameters_test.cc chunk_plan_test.cc wall_contacts_test.cc
-          rebuild_test.cc golden_state_test.cc memory_report_test.cc
+          rebuild_test.cc golden_state_test.cc memory_report_test.cc law_batch_kernel_test.cc
   DEPS blendsim_dem)
 target_include_directories(dem_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 # Checkpoint files written by earlier versions of the engine (golden_state_test.cc).

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <string>
 
-#include "contact/hertz_mindlin_batch.h"
+#include "contact/batch_kernel.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
 

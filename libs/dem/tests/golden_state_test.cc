@@ -31,7 +31,7 @@
 
 #include "absl/strings/str_format.h"
 #include "blendsim/dem/simulation.h"
-#include "contact/hertz_mindlin_batch.h"
+#include "contact/batch_kernel.h"
 #include "gtest/gtest.h"
 #include "physical_state.h"
 

@@ -22,8 +22,8 @@
 
 #include "blendsim/dem/materials.h"
 #include "blendsim/dem/simulation.h"
+#include "contact/batch_kernel.h"
 #include "contact/hertz_mindlin.h"
-#include "contact/hertz_mindlin_batch.h"
 #include "contact/hertz_mindlin_law.h"
 #include "contact/registry.h"
 #include "gtest/gtest.h"

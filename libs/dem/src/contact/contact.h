@@ -142,8 +142,9 @@ using ContactForces = ContactForcesOf<ScalarNumbers>;
 
 // Touching particle pairs of one force-loop batch, structure of arrays, for laws with a
 // vectorised kernel (`static void EvaluateBatch(ContactBatch&)`): the force loop fills the
-// inputs of contacts [0, n), the kernel writes the outputs and the new history. Field f of
-// contact c is at data[f * cap + c].
+// inputs of contacts [0, n) that the law reads (the geometry and spring always, the rest as
+// the law's GatherBatchCoefficients and kTraits say), the kernel writes the outputs and the new
+// history. Field f of contact c is at data[f * cap + c].
 struct ContactBatch {
   enum In : int {
     kDx,
@@ -171,7 +172,11 @@ struct ContactBatch {
     kDamping,
     kFriction,
     kRolling,
-    kTangentialDamping,  // when !uniform
+    kTangentialDamping,                 // when !uniform (kYoungs...: the Hertz family's)
+    kSurfaceEnergy,                     // gamma, when !uniform (JKR)
+    kLaw,                               // ContactCoefficients::law[s] at kLaw + s, when !uniform
+    kContactRadius = kLaw + kLawSlots,  // history: JKR contact radius a [m] (the float widened)
+    kActive,  // cohesive laws: 1 where the contact was active at the last evaluation, else 0
     kNumIn
   };
   enum Out : int {
@@ -186,8 +191,9 @@ struct ContactBatch {
     kTjz,  // torque on j
     kNsx,
     kNsy,
-    kNsz,  // new tangential spring
-    kOk,   // 1: in contact (flags |= kInContact), 0: not (state cleared)
+    kNsz,               // new tangential spring
+    kNewContactRadius,  // new JKR contact radius a [m] (stored as a float)
+    kOk,                // 1: in contact (flags |= kInContact), 0: not (state cleared)
     kNumFields
   };
   std::size_t cap = 0, n = 0;
@@ -195,6 +201,8 @@ struct ContactBatch {
   bool uniform = true;  // every pair has `coefficients` (else per-contact inputs)
   ContactCoefficients coefficients;
   double dt = 0.0;
+  // The field of ContactCoefficients::law[slot].
+  static constexpr int LawField(int slot) { return kLaw + slot; }
   double* operator[](int field) { return data.data() + field * cap; }
   // The fields' stride is a whole number of vectors of 8 (EvaluateBatch), and an odd number of
   // 64-byte lines: a stride of 512 doubles put all the fields of a contact in one set of the

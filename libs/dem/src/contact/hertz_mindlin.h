@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "blendsim/dem/simulation.h"
@@ -54,8 +55,18 @@ struct HertzMindlin {
 
   // The force loop's vectorised path for a batch of particle pairs: law::HertzMindlinPair
   // (hertz_mindlin_law.h, the same template as Evaluate) on vector lanes, in the variant for
-  // this CPU (hertz_mindlin_batch.h).
+  // this CPU (batch_kernel.h).
   static void EvaluateBatch(ContactBatch& batch);
+  // The coefficients EvaluateBatch reads per contact (batch.uniform false), of contact k.
+  static void GatherBatchCoefficients(const ContactCoefficients& c, ContactBatch& batch,
+                                      std::size_t k) {
+    batch[ContactBatch::kYoungs][k] = c.youngs;
+    batch[ContactBatch::kShear][k] = c.shear;
+    batch[ContactBatch::kDamping][k] = c.damping;
+    batch[ContactBatch::kFriction][k] = c.friction;
+    batch[ContactBatch::kRolling][k] = c.rolling;
+    batch[ContactBatch::kTangentialDamping][k] = c.tangential_damping_ratio;
+  }
 
   // law::HertzMindlinForces for doubles. Returns false when the bodies do not touch (the
   // caller clears the state).

@@ -8,28 +8,23 @@
 // the Thornton-Yin load F_JKR + 2 F_c (>= F_c > 0), so a cohesive contact keeps friction in
 // tension; with the total-force Coulomb cap (the default) friction's load also takes the
 // damping force, max(F_JKR + 2 F_c - c_n v_n, 0), as hertz_mindlin's does. With gamma = 0 this
-// reduces exactly to hertz_mindlin under either cap.
+// reduces exactly to hertz_mindlin under either cap. Written once in hertz_mindlin_jkr_law.h,
+// for Evaluate and for the batch kernel.
 #ifndef BLENDSIM_DEM_SRC_CONTACT_HERTZ_MINDLIN_JKR_H_
 #define BLENDSIM_DEM_SRC_CONTACT_HERTZ_MINDLIN_JKR_H_
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "blendsim/dem/materials.h"
 #include "contact/contact.h"
 #include "contact/hertz_mindlin.h"
+#include "contact/hertz_mindlin_jkr_law.h"
+#include "contact/numbers.h"
 
 namespace blendsim::dem::internal {
-
-// JKR contact radius a(delta) on the stable branch (a >= a_c); delta >= delta_c required.
-// Newton on s = sqrt(a): f(s) = s^4/R - 2 k s - delta, k = sqrt(pi gamma / E*); f is convex, so
-// iterates started right of the root decrease monotonically to it.
-double JkrContactRadius(double overlap, double effective_radius, double youngs,
-                        double surface_energy, double warm_start_radius);
-
-// |delta_c| = 3 a_c^2 / R*.
-double JkrSeparationRange(double effective_radius, double youngs, double surface_energy);
 
 struct HertzMindlinJkr {
   static constexpr const char* kName = "hertz_mindlin_jkr";
@@ -55,7 +50,7 @@ struct HertzMindlinJkr {
 
   // Tensile range for the largest effective radius that can occur.
   static double InteractionRange(const ContactCoefficients& c, double max_effective_radius) {
-    return JkrSeparationRange(max_effective_radius, c.youngs, c.surface_energy);
+    return law::JkrSeparationRange<ScalarNumbers>(max_effective_radius, c.youngs, c.surface_energy);
   }
 
   // As hertz_mindlin's (the cohesion does not shorten the stable step).
@@ -68,35 +63,34 @@ struct HertzMindlinJkr {
     return HertzMindlin::ContactDuration(c, effective_radius, effective_mass, impact_speed);
   }
 
+  // The force loop's vectorised path for a batch of particle pairs: law::JkrPair
+  // (hertz_mindlin_jkr_law.h, the same template as Evaluate) on vector lanes, in the variant
+  // for this CPU (batch_kernel.h). The batch carries the contact radius and the active flag.
+  static void EvaluateBatch(ContactBatch& batch);
+  // The coefficients EvaluateBatch reads per contact (batch.uniform false), of contact k.
+  static void GatherBatchCoefficients(const ContactCoefficients& c, ContactBatch& batch,
+                                      std::size_t k) {
+    HertzMindlin::GatherBatchCoefficients(c, batch, k);
+    batch[ContactBatch::kSurfaceEnergy][k] = c.surface_energy;
+  }
+
+  // law::JkrForces for doubles where law::JkrInContact holds; else returns false (the caller
+  // clears the state). The contact radius is kept as a float (ContactState).
   static bool Evaluate(const ContactGeometry& g, const ContactCoefficients& c, ContactState& state,
                        ContactForces& out) {
-    const double overlap = g.overlap;
-    const double r = g.effective_radius;
-    if (!state.active()) {
-      if (overlap < 0.0) return false;
-    } else if (c.surface_energy > 0.0) {
-      if (overlap < -JkrSeparationRange(r, c.youngs, c.surface_energy)) return false;
-    } else if (overlap <= 0.0) {
+    const law::JkrCoefficients<ScalarNumbers> k = Coefficients(c);
+    if (!law::JkrInContact<ScalarNumbers>(state.active(), g.overlap, g.effective_radius, k)) {
       return false;
     }
-    const double a = JkrContactRadius(overlap, r, c.youngs, c.surface_energy,
-                                      static_cast<double>(state.contact_radius));
+    double a = static_cast<double>(state.contact_radius);
+    out = law::JkrForces<ScalarNumbers>(true, g, k, state.tangential_spring, a);
     state.contact_radius = static_cast<float>(a);
-    const double a32 = a * std::sqrt(a);
-    const double jkr = 4.0 * c.youngs * a * a * a / (3.0 * r) -
-                       4.0 * std::sqrt(M_PI * c.surface_energy * c.youngs) * a32;
-    const double sn = 2.0 * c.youngs * a;
-    const double vn = Dot(g.relative_velocity, g.normal);
-    const double cn = c.damping * std::sqrt(sn * g.effective_mass);
-    out.normal_force = jkr - cn * vn;
-    const double load = jkr + 2.0 * (3.0 * M_PI * c.surface_energy * r);
-    const double st = 8.0 * c.shear * a;
-    const double limit = c.friction * CoulombLoad(c, load, cn, vn);
-    out.tangential_force =
-        MindlinTangentialForce(g, st, cn * c.tangential_damping_ratio, limit, state);
-    out.rolling_torque = ConstantDirectionalRollingTorque(g, c.rolling, load, out.tangential_force);
     state.flags |= ContactState::kInContact;
     return true;
+  }
+
+  static law::JkrCoefficients<ScalarNumbers> Coefficients(const ContactCoefficients& c) {
+    return {.hertz = HertzMindlin::Coefficients(c), .surface_energy = c.surface_energy};
   }
 };
 

@@ -10,16 +10,19 @@
 // The stiffness does not depend on the overlap, so a normal impact lasts
 // t_c = pi / sqrt(k_n / m* - (c_n / 2 m*)^2) and rebounds with e at any speed (unlike Hertz).
 // The damped normal force is not clamped (docs/dem.md), which keeps the restitution exactly e.
-// Scalar path only: the force loop calls Evaluate per contact (no EvaluateBatch).
+// Written once in linear_spring_dashpot_law.h, for Evaluate and for the batch kernel.
 #ifndef BLENDSIM_DEM_SRC_CONTACT_LINEAR_SPRING_DASHPOT_H_
 #define BLENDSIM_DEM_SRC_CONTACT_LINEAR_SPRING_DASHPOT_H_
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "blendsim/dem/materials.h"
 #include "contact/contact.h"
+#include "contact/linear_spring_dashpot_law.h"
+#include "contact/numbers.h"
 
 namespace blendsim::dem::internal {
 
@@ -84,23 +87,39 @@ struct LinearSpringDashpot {
     return ContactDuration(c, 0.0, m, 0.0) / kTimeScalesPerContact;
   }
 
+  // The force loop's vectorised path for a batch of particle pairs: law::LinearSpringDashpotPair
+  // (linear_spring_dashpot_law.h, the same template as Evaluate) on vector lanes, in the
+  // variant for this CPU (batch_kernel.h).
+  static void EvaluateBatch(ContactBatch& batch);
+  // The coefficients EvaluateBatch reads per contact (batch.uniform false), of contact k.
+  static void GatherBatchCoefficients(const ContactCoefficients& c, ContactBatch& batch,
+                                      std::size_t k) {
+    for (const int slot : {kNormalStiffness, kTangentialStiffness, kDampingFactor}) {
+      batch[ContactBatch::LawField(slot)][k] = c.law[slot];
+    }
+    batch[ContactBatch::kFriction][k] = c.friction;
+    batch[ContactBatch::kRolling][k] = c.rolling;
+  }
+
+  // law::LinearSpringDashpotForces for doubles. Returns false when the bodies do not touch (the
+  // caller clears the state).
   static bool Evaluate(const ContactGeometry& g, const ContactCoefficients& c, ContactState& state,
                        ContactForces& out) {
-    const double overlap = g.overlap;
-    if (overlap <= 0.0) return false;
-    const double kn = c.law[kNormalStiffness];
-    const double kt = c.law[kTangentialStiffness];
-    const double elastic = kn * overlap;
-    const double vn = Dot(g.relative_velocity, g.normal);
-    const double cn = c.law[kDampingFactor] * std::sqrt(kn * g.effective_mass);
-    out.normal_force = elastic - cn * vn;
-    const double ct = c.law[kDampingFactor] * std::sqrt(kt * g.effective_mass);
-    const double limit = c.friction * CoulombLoad(c, elastic, cn, vn);
-    out.tangential_force = MindlinTangentialForce(g, kt, ct, limit, state);
-    out.rolling_torque =
-        ConstantDirectionalRollingTorque(g, c.rolling, elastic, out.tangential_force);
+    if (g.overlap <= 0.0) return false;
+    out =
+        law::LinearSpringDashpotForces<ScalarNumbers>(g, Coefficients(c), state.tangential_spring);
     state.flags |= ContactState::kInContact;
     return true;
+  }
+
+  static law::LinearSpringDashpotCoefficients<ScalarNumbers> Coefficients(
+      const ContactCoefficients& c) {
+    return {.normal_stiffness = c.law[kNormalStiffness],
+            .tangential_stiffness = c.law[kTangentialStiffness],
+            .damping_factor = c.law[kDampingFactor],
+            .friction = c.friction,
+            .rolling = c.rolling,
+            .coulomb_damping = c.coulomb_damping};
   }
 };
 

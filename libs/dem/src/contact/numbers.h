@@ -4,17 +4,24 @@
 //   N::Mask      what comparing two Reals gives: bool, or a vector of all-0 / all-1 lanes;
 //   N::Vec       a 3-vector of Reals: Vec3 for doubles, LaneVec3<N> for lanes;
 //   N::Splat(x)  the Real holding the constant x;
-//   N::Sqrt(x)   the correctly rounded square root.
+//   N::Sqrt(x)   the correctly rounded square root;
+//   N::Cbrt(x)   std::cbrt, lane by lane (libm's, so every instantiation gives its bits);
+//   N::Abs(x)    |x| (the sign bit cleared);
+//   N::Any(m)    whether any lane of m is set (the scalar's bool itself): a loop that runs
+//                while Any(m), its updates selected by m, is a loop with a per-lane exit.
 // Branches are written as selects (`m ? a : b` on Reals, Select on Vecs; !, && and || on
 // Masks): both sides are evaluated, and with GCC's vector extensions the choice is made lane
 // by lane. A lane thus does the IEEE operations (+, -, *, /, sqrt) that the double does, in
 // the same order, and every instantiation gives the same bits; every target compiles with
 // -ffp-contract=off, so none of them becomes a fused multiply-add.
 //
-// ScalarNumbers is the engine's scalar path. The vector policy lives in the batch kernel
-// (hertz_mindlin_batch.cc), in an anonymous namespace: its square root is the instruction of
-// the variant being compiled, and its instantiations must not leave that compilation
-// (hertz_mindlin_batch.h says why); a template instantiated with a type of internal linkage has
+// On scalars `m ? a : b` evaluates one side only, so a costly side that the other lanes need
+// (JKR's tensile range) costs the scalar path nothing where it is not taken.
+//
+// ScalarNumbers is the engine's scalar path. The vector policy lives in the batch kernels
+// (batch_kernel_body.cc), in an anonymous namespace: its square root is the instruction of the
+// variant being compiled, and its instantiations must not leave that compilation
+// (batch_kernel.h says why); a template instantiated with a type of internal linkage has
 // internal linkage itself.
 #ifndef BLENDSIM_DEM_SRC_CONTACT_NUMBERS_H_
 #define BLENDSIM_DEM_SRC_CONTACT_NUMBERS_H_
@@ -31,6 +38,9 @@ struct ScalarNumbers {
   using Vec = Vec3;
   static constexpr double Splat(double x) { return x; }
   static double Sqrt(double x) { return std::sqrt(x); }
+  static double Cbrt(double x) { return std::cbrt(x); }
+  static double Abs(double x) { return std::abs(x); }
+  static constexpr bool Any(bool m) { return m; }
 };
 
 // A 3-vector of lanes with Vec3's operations, each doing Vec3's arithmetic in Vec3's order.

@@ -16,6 +16,14 @@
 //        static bool Evaluate(const ContactGeometry&, const ContactCoefficients&,
 //                             ContactState&, ContactForces&);      // false: not touching
 //      (reuse MindlinTangentialForce / ConstantDirectionalRollingTorque from contact.h);
+//      optionally, for the force loop's vectorised path of one-law runs (every law here has
+//      one), write the arithmetic once as a template over the number type (contact/<law>_law.h)
+//      that Evaluate instantiates for doubles, and add
+//        static void EvaluateBatch(ContactBatch&);
+//        static void GatherBatchCoefficients(const ContactCoefficients&, ContactBatch&,
+//                                            std::size_t contact);  // per-contact inputs
+//      with the law's adapter in batch_kernel_body.cc and its pointer in BatchKernel
+//      (batch_kernel.h); without EvaluateBatch the force loop calls Evaluate per pair;
 //   2. append the type to ContactLaws below (one row).
 // The spec (PairParams.parameters), its validation (MaterialTable::Create, against
 // kParameters), the mixing rules of unlike pairs, the time step and the force loop (through

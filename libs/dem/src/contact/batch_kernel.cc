@@ -1,7 +1,6 @@
-// Hertz-Mindlin's scalar law is header-only (inlined into the force loop); this file holds the
-// entry of its batch kernel and the run-time choice of the kernel's variant
-// (hertz_mindlin_batch.h; the kernel body is hertz_mindlin_batch.cc).
-#include "contact/hertz_mindlin.h"
+// The laws' EvaluateBatch entries and the run-time choice of the kernels' variant
+// (batch_kernel.h; the kernels' body is batch_kernel_body.cc).
+#include "contact/batch_kernel.h"
 
 #include <atomic>
 #include <cstdio>
@@ -11,7 +10,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "contact/hertz_mindlin_batch.h"
+#include "contact/hertz_mindlin.h"
+#include "contact/hertz_mindlin_jkr.h"
+#include "contact/linear_spring_dashpot.h"
 
 namespace blendsim::dem::internal {
 
@@ -26,15 +27,40 @@ bool Avx512Supported() {
          __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512vl") &&
          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
 }
+bool Sse2Supported() { return true; }  // the x86-64 baseline
 
 // The -m flags of each variant are in libs/dem/CMakeLists.txt; cpu_supports checks the same set.
 constexpr BatchKernel kKernels[] = {
-    {"avx512", 8, &HertzMindlinBatchAvx512, &Avx512Supported},
-    {"avx2", 4, &HertzMindlinBatchAvx2, &Avx2Supported},
-    {"sse2", 2, &HertzMindlinBatchSse2, [] { return true; }},  // x86-64 baseline
+    {.name = "avx512",
+     .lanes = 8,
+     .hertz_mindlin = &HertzMindlinBatchAvx512,
+     .hertz_mindlin_jkr = &HertzMindlinJkrBatchAvx512,
+     .linear_spring_dashpot = &LinearSpringDashpotBatchAvx512,
+     .cpu_supports = &Avx512Supported},
+    {.name = "avx2",
+     .lanes = 4,
+     .hertz_mindlin = &HertzMindlinBatchAvx2,
+     .hertz_mindlin_jkr = &HertzMindlinJkrBatchAvx2,
+     .linear_spring_dashpot = &LinearSpringDashpotBatchAvx2,
+     .cpu_supports = &Avx2Supported},
+    {.name = "sse2",
+     .lanes = 2,
+     .hertz_mindlin = &HertzMindlinBatchSse2,
+     .hertz_mindlin_jkr = &HertzMindlinJkrBatchSse2,
+     .linear_spring_dashpot = &LinearSpringDashpotBatchSse2,
+     .cpu_supports = &Sse2Supported},
 };
 
 std::atomic<const BatchKernel*> test_kernel{nullptr};
+
+BatchView View(ContactBatch& batch) {
+  return BatchView{.data = batch.data.data(),
+                   .cap = batch.cap,
+                   .n = batch.n,
+                   .uniform = batch.uniform,
+                   .coefficients = batch.coefficients,
+                   .dt = batch.dt};
+}
 
 }  // namespace
 
@@ -84,12 +110,13 @@ void SetBatchKernelForTesting(const BatchKernel* kernel) {
 }
 
 void HertzMindlin::EvaluateBatch(ContactBatch& batch) {
-  ActiveBatchKernel().hertz_mindlin(BatchView{.data = batch.data.data(),
-                                              .cap = batch.cap,
-                                              .n = batch.n,
-                                              .uniform = batch.uniform,
-                                              .coefficients = batch.coefficients,
-                                              .dt = batch.dt});
+  ActiveBatchKernel().hertz_mindlin(View(batch));
+}
+void HertzMindlinJkr::EvaluateBatch(ContactBatch& batch) {
+  ActiveBatchKernel().hertz_mindlin_jkr(View(batch));
+}
+void LinearSpringDashpot::EvaluateBatch(ContactBatch& batch) {
+  ActiveBatchKernel().linear_spring_dashpot(View(batch));
 }
 
 }  // namespace blendsim::dem::internal
