@@ -484,6 +484,28 @@ qbd_cli_test(fit_blocked_contour_of_the_average_block LABEL integration
   FILE ${CMAKE_CURRENT_BINARY_DIR}/filtration_contour.png
   EXPECT "figure: [^\n]*filtration_contour[.]png" "average block [(]block effects 0[)]")
 
+# --block draws a chosen block: its surface is the average block's shifted by the block effect
+# (Montgomery's filtration, effects -9.3125 and +9.3125), so the contour levels move from the
+# average's 50..70 to 40..60 and 60..80, and the caption names the block.
+qbd_cli_test(fit_blocked_contour_of_a_chosen_block LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/filtration_two_blocks.yaml --block 2
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/filtration_contour_block2.png
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/filtration_contour_block2.png
+  EXPECT "[(]filtration rate, block 2 [(]block effect [+]9[.]3125 added[)] at concentration = 0, stir rate = 0[)]; contours every 5 from 60 to 80[.]")
+qbd_cli_test(fit_blocked_plot_dir_of_block_1 LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/filtration_two_blocks.yaml --block 1
+       --plot-dir ${CMAKE_CURRENT_BINARY_DIR}/filtration_block1
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/filtration_block1/filtration_rate-surface.png
+  EXPECT "block 1 [(]block effect -9[.]3125 added[)][^\n]*contours every 5 from 40 to 60[.]")
+qbd_cli_test(fit_blocked_unknown_block_names_the_blocks LABEL integration RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/filtration_two_blocks.yaml --block 3
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/filtration_contour_block3.png
+  EXPECT "--block '3' is not a block of block [(]blocks 1, 2[)]")
+qbd_cli_test(fit_block_without_blocks_is_refused RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/two_blenders.yaml --block 2
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/two_blenders_contour.png
+  EXPECT "--block draws a blocked fit's block; the study has no blocks")
+
 # Categorical factors (docs/qbd.md "Categorical factors"). Montgomery's battery life (Example 5.1,
 # tests/data/battery_life.csv): both factors categorical give Table 5.5 (materials 10683.72 on
 # 2 df, temperature 39118.72 on 2, interaction 9613.78 on 4, error 18230.75 on 27); temperature
@@ -509,9 +531,28 @@ qbd_cli_test(fit_categorical_square_is_refused_by_name RC 3
   ARGS qbd fit ${QBD_FIT_DATA}/battery_life.csv --factor material=M1,M2,M3
        --factor temperature_f:15:125 --response life_h --model x1,x2,x1^2
   EXPECT "model term 'x1\\^2': x1 [(]material[)] is categorical [(]levels M1, M2, M3[)]; a categorical factor has no square")
-qbd_cli_test(fit_categorical_refuses_stepwise_naming_the_factor RC 3
-  ARGS qbd fit --study ${QBD_FIT_DATA}/battery_life.yaml --stepwise backward
-  EXPECT "--stepwise [^\n]*: factors\\[0\\] [(]material[)] is categorical")
+# Stepwise treats a categorical term as one group: forward selection enters temperature, material
+# and their interaction (the last at Table 5.5's p 0.0186, on 4 df) and stops with all three.
+qbd_cli_test(fit_categorical_stepwise_forward_keeps_material_temperature_and_interaction
+  ARGS qbd fit ${QBD_FIT_DATA}/battery_life.csv --factor material=M1,M2,M3
+       --factor temperature_f=15,70,125 --response life_h --model x1,x2,x1x2 --stepwise forward
+  EXPECT "step 1: entered x2 [(]p = 9[.]513e-06 "
+         "step 2: entered x1 [(]p = 0[.]006515 " "step 3: entered x1x2 [(]p = 0[.]01861 < alpha"
+         "stopped: no eligible term has p < 0[.]05"
+         "Response life_h: 1 [+] x1 [+] x2 [+] x1x2 [(]coded units[)], 36 runs"
+         "\nx1x2 +9613[.]7778 +4 ")
+# The fit summary's orders over categorical factors (no square of one): Linear vs Mean is
+# Table 5.5's materials + temperature (10683.72 + 39118.72 on 2 + 2 df), 2FI vs Linear its
+# interaction (9613.78 on 4 df, F 3.56, p 0.0186); a quadratic adds nothing and is left out.
+qbd_cli_test(fit_categorical_summary_battery_life_orders
+  ARGS qbd fit ${QBD_FIT_DATA}/battery_life.csv --factor material=M1,M2,M3
+       --factor temperature_f=15,70,125 --response life_h --model x1,x2,x1x2 --summary
+  EXPECT "\nLinear vs Mean +49802[.]4444 +4 " "\n2FI vs Linear +9613[.]7778 +4 +2403[.]4444 +3[.]56 +0[.]0186 +suggested\n"
+         "\nResidual +18230[.]7500 +27 " "suggested model: 2FI ")
+qbd_cli_test(fit_categorical_summary_without_a_quadratic_order
+  ARGS qbd fit ${QBD_FIT_DATA}/battery_life.csv --factor material=M1,M2,M3
+       --factor temperature_f=15,70,125 --response life_h --model x1,x2,x1x2 --summary --json
+  EXPECT "\"order\":\"2FI\",\"aliased\":false,\"rank\":9,[^{}]*\"pred_r_squared\":0[.]58259[0-9]*[}].,\"suggested\":\"2FI\"")
 # Maximising life over 60..160 h: each material's best temperature; M2 at 15 F predicts its cell
 # mean 155.75, d = (155.75 - 60) / 100 = 0.9575.
 qbd_cli_test(optimize_categorical_best_level_and_per_level_rows
@@ -533,9 +574,87 @@ qbd_cli_test(space_of_blender_b_runs_alone
 qbd_cli_test(space_categorical_maps_every_level_json
   ARGS qbd space --study ${QBD_FIT_DATA}/two_blenders.yaml --grid 11 --json
   EXPECT "\"maps\":.[{]\"levels\":\"blender = A\"" "[{]\"levels\":\"blender = B\"")
-qbd_cli_test(par_refuses_a_categorical_factor RC 3
+# Fit figures per level: one contour per blender (FILE-A.png, FILE-B.png), each of the level's
+# fit over the numeric factors, or the one level --at names; blender B's contour spans its own
+# range (36..50, the B quadratic of two_blenders.yaml) not A's (46..58).
+qbd_cli_test(fit_categorical_contour_per_level
+  ARGS qbd fit --study ${QBD_FIT_DATA}/two_blenders.yaml
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/two_blenders_contour.png
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/two_blenders_contour-B.png
+  EXPECT "figure: [^\n]*two_blenders_contour-A[.]png\n[^\n]*[(]y [(]blender = A[)][)]; contours every 2 from 46 to 58"
+         "figure: [^\n]*two_blenders_contour-B[.]png\n[^\n]*[(]y [(]blender = B[)][)]; contours every 2 from 36 to 50")
+qbd_cli_test(fit_categorical_plot_dir_at_one_level
+  ARGS qbd fit --study ${QBD_FIT_DATA}/two_blenders.yaml --at blender=B
+       --plot-dir ${CMAKE_CURRENT_BINARY_DIR}/two_blenders_b_figures
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/two_blenders_b_figures/y-B-perturbation.png
+  EXPECT "figure: [^\n]*y-B-contour[.]png" "figure: [^\n]*y-B-surface[.]png"
+         "figure: [^\n]*y-B-interaction[.]png")
+qbd_cli_test(fit_categorical_axis_is_refused_by_name RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/two_blenders.yaml --axes 1,3
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/two_blenders_contour.png
+  EXPECT "--axes: x3 [(]blender[)] is categorical: it cannot be an axis of the map")
+qbd_cli_test(fit_categorical_plot_needs_two_numeric_factors RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/battery_life.yaml
+       --plot ${CMAKE_CURRENT_BINARY_DIR}/battery_contour.png
+  EXPECT "--plot and --plot-dir draw a plane of two numeric factors; the study has 1 numeric")
+# Proven acceptable ranges at one level: without coefficient uncertainty the box depends on the
+# mean equations alone, and blender B's is the quadratic fitted to B's runs alone (see above),
+# so both give the same ranges.
+qbd_cli_test(par_categorical_at_a_level_is_the_level_fitted_alone
+  ARGS qbd par --study ${QBD_FIT_DATA}/two_blenders.yaml --coefficients none
+       --at 40,20,B
+  EXPECT "at blender = B [(]the level's fit[)]" "\nfill_pct +40[.]000 +37[.]193 +42[.]807 +0[.]1404\n"
+         "\nspeed_rpm +20[.]000 +19[.]307 +20[.]693 +0[.]1387\n")
+qbd_cli_test(par_of_blender_b_runs_alone
+  ARGS qbd par ${QBD_FIT_DATA}/two_blenders_b.csv --factor fill_pct:20:60
+       --factor speed_rpm:15:25 --response y:quadratic:44:52 --coefficients none --at 40,20
+  EXPECT "\nfill_pct +40[.]000 +37[.]193 +42[.]807 +0[.]1404\n"
+         "\nspeed_rpm +20[.]000 +19[.]307 +20[.]693 +0[.]1387\n")
+qbd_cli_test(par_categorical_needs_a_level RC 3
   ARGS qbd par --study ${QBD_FIT_DATA}/two_blenders.yaml
-  EXPECT "factors\\[2\\] [(]blender[)] is categorical; this takes numeric factors only")
+  EXPECT "factors\\[2\\] [(]blender[)] is categorical [(]levels A, B[)]: proven acceptable ranges are ranges of numeric factors at one level; give --fix FACTOR=LEVEL")
+
+# Designs with categorical factors: the numeric design crossed with every level combination
+# (docs/qbd.md "Categorical factors"). A 3 x 2 general full factorial with two replicates has
+# 3 * 2 * 2 = 12 runs (Montgomery, Design and Analysis of Experiments, sec. 5.3); the crossed
+# design's D-efficiency is the product of its parts' (a Kronecker product's determinant): 100 %
+# for x1 on two levels times 100 * 3^(2/3 - 1) = 69.34 % for one replicate of an effect-coded
+# three-level factor (../tests/categorical_test.cc, QbdCategoricalDesign.*).
+qbd_cli_test(design_general_factorial_3x2_two_replicates
+  ARGS qbd design --type full --factor material=M1,M2,M3 --factor temp=T1,T2 --replicates 2
+  EXPECT "full design: 12 runs, 2 factors [(]0 numeric x 6 level combinations of material, temp[)], 2 replicates"
+         "run +std +type +material +temp\n" "\n1 +1 +factorial +M1 +T1\n"
+         "\n6 +6 +factorial +M3 +T2\n" "\n12 +12 +factorial +M3 +T2\n")
+qbd_cli_test(design_crossed_factorial_csv_names_the_levels
+  ARGS qbd design --type full --factor fill:30:70 --factor blender=A,B,C --model x1,x2,x1x2
+       --evaluate --csv
+  EXPECT "^run,std,type,fill,blender\n1,1,level,30,A\n2,2,level,70,A\n3,3,level,30,B\n"
+         "\n6,6,level,70,C\n")
+qbd_cli_test(design_crossed_factorial_d_efficiency_is_the_product
+  ARGS qbd design --type full --factor fill:30:70 --factor blender=A,B,C --model x1,x2,x1x2
+       --evaluate
+  EXPECT "1 [+] x1 [+] x2[[]A[]] [+] x2[[]B[]] [+] x1x2[[]A[]] [+] x1x2[[]B[]]"
+         "x every level combination of blender [(]3[)], equally weighted"
+         "D-efficiency 69[.]34 % ")
+qbd_cli_test(design_d_optimal_crossed_candidates_full_rank
+  ARGS qbd design --type d-optimal --factor fill:30:70 --factor speed:15:25
+       --factor blender=A,B,C --model x1,x2,x3,x1x2,x1^2,x2^2,x1x3,x2x3 --runs 16 --evaluate
+       --json
+  EXPECT "\"model\":\"1 [+] x1 [+] x2 [+] x3[[]A[]] [+] x3[[]B[]] [+] x1x2 [+] x1\\^2 [+] x2\\^2 [+] x1x3[[]A[]] [+] x1x3[[]B[]] [+] x2x3[[]A[]] [+] x2x3[[]B[]]\""
+         "\"candidates\":\"3-level grid x 3 level combinations\",\"candidate_count\":27"
+         "[{]\"name\":\"blender\",\"levels\":.\"A\",\"B\",\"C\".[}]"
+         "\"levels\":.\"C\".[}]" "\"runs\":16,\"terms_count\":12,\"residual_df\":4")
+qbd_cli_test(design_d_optimal_from_candidates_with_a_level_column
+  ARGS qbd design --type d-optimal --factor fill:30:70 --factor blender=A,B
+       --candidates ${CMAKE_CURRENT_SOURCE_DIR}/tests/candidates_with_levels.csv
+       --model x1,x2,x1x2 --runs 6 --csv
+  EXPECT "^run,candidate,fill,blender\n" ",30,A\n" ",70,B\n")
+qbd_cli_test(design_box_behnken_of_categorical_factors_only_is_refused RC 3
+  ARGS qbd design --type bbd --factor blender=A,B
+  EXPECT "--type bbd needs a numeric factor; categorical factors alone make a full [(]general[)] factorial")
+qbd_cli_test(design_categorical_square_in_the_model_is_refused RC 3
+  ARGS qbd design --type d-optimal --factor fill:30:70 --factor blender=A,B --model x1,x2,x2^2
+  EXPECT "model term 'x2\\^2': x2 [(]blender[)] is categorical [(]levels A, B[)]")
 
 # The study file's value ranges: the schema validates every study file of the repository, and
 # each kind of range the reader refuses (naming the field path and the range) it refuses too.
@@ -545,6 +664,22 @@ add_test(NAME qbd.cli.study_schema_ranges_and_example_files
                  $<TARGET_FILE:blendsim-qbd> ${PROJECT_SOURCE_DIR})
 set_tests_properties(qbd.cli.study_schema_ranges_and_example_files PROPERTIES LABELS unit
                      TIMEOUT 120)
+# A mixture study's total (tests/data/yarn_elongation_percent.yaml: the shifted yarn blends in
+# percent): the equation in amounts a_i = 100 x_i, each degree-m coefficient the actual-fraction
+# one over 100^m (23.4568 / 100^2 for polyethylene*polystyrene); tests/check_mixture_total.py
+# evaluates it at five blends against the pseudocomponent model's predictions (1e-10).
+qbd_cli_test(fit_mixture_equation_in_original_units LABEL integration
+  ARGS qbd fit --study ${QBD_FIT_DATA}/yarn_elongation_percent.yaml
+  EXPECT "Equation in original units [(]amounts a_i = 100 x_i, the study's total"
+         "elongation = 0[.]11700000 polyethylene [+] 0[.]06798765 polystyrene [+] 0[.]15514815 polypropylene [+] 0[.]00234568 polyethylene[*]polystyrene [+] 0[.]00140741 polyethylene[*]polypropylene - 0[.]00118519 polystyrene[*]polypropylene\n")
+add_test(NAME qbd.cli.mixture_total_equation_equals_the_pseudocomponent_model
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_mixture_total.py
+                 $<TARGET_FILE:blendsim-qbd> ${QBD_FIT_DATA}/yarn_elongation_percent.yaml)
+set_tests_properties(qbd.cli.mixture_total_equation_equals_the_pseudocomponent_model
+                     PROPERTIES LABELS integration TIMEOUT 120)
+qbd_cli_test(study_file_total_without_components_is_refused LABEL integration RC 3
+  ARGS qbd fit --study ${QBD_FIT_DATA}/battery_life_with_total.yaml
+  EXPECT "total: the mixture total applies to a mixture study; give components")
 qbd_cli_test(fit_mixture_ternary_slice_of_four_components LABEL integration
   ARGS qbd fit --study ${QBD_FIT_DATA}/four_components_speed.yaml --axes 1,2,4
        --at 0.25,0.25,0.3,0.2,20 --plot ${CMAKE_CURRENT_BINARY_DIR}/four_components_slice.png

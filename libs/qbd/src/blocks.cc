@@ -371,6 +371,31 @@ Prediction PredictBlocked(const BlockedFit& fit, const Eigen::VectorXd& coded_po
   return p;
 }
 
+absl::StatusOr<ResponseSurfaceFit> BlockSurface(const BlockedFit& fit, int block,
+                                                double confidence) {
+  const int b = static_cast<int>(fit.block_effects.size());
+  if (block < 1 || block > b) {
+    return absl::InvalidArgumentError(absl::StrCat("block must be in [1, ", b, "], got ", block));
+  }
+  const Eigen::Index p = static_cast<Eigen::Index>(fit.terms.size());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(p, fit.ols.num_parameters);
+  a.leftCols(p).setIdentity();
+  a.block(0, p, 1, b - 1) = BlockColumns({block}, b);
+  ResponseSurfaceFit s = AverageBlockSurface(fit, confidence);
+  s.ols.coefficients = a * fit.ols.coefficients;
+  s.ols.unscaled_covariance = a * fit.ols.unscaled_covariance * a.transpose();
+  s.ols.standard_errors = (s.ols.unscaled_covariance.diagonal() * fit.ols.residual_ms).cwiseSqrt();
+  CoefficientRow& intercept = s.coefficients[0];
+  const double t_crit = StudentTQuantile(0.5 + confidence / 2, fit.ols.residual_df);
+  intercept.estimate = s.ols.coefficients(0);
+  intercept.standard_error = s.ols.standard_errors(0);
+  intercept.t_value = intercept.estimate / intercept.standard_error;
+  intercept.p_value = StudentTTwoSidedP(intercept.t_value, fit.ols.residual_df);
+  intercept.ci_low = intercept.estimate - t_crit * intercept.standard_error;
+  intercept.ci_high = intercept.estimate + t_crit * intercept.standard_error;
+  return s;
+}
+
 ResponseSurfaceFit AverageBlockSurface(const BlockedFit& fit, double confidence) {
   const Eigen::Index p = static_cast<Eigen::Index>(fit.terms.size());
   ResponseSurfaceFit s;

@@ -186,6 +186,63 @@ absl::StatusOr<CategoricalModel> ExpandModel(const FactorCoding& coding, std::ve
   return model;
 }
 
+absl::StatusOr<Eigen::MatrixXd> CrossWithLevels(const FactorCoding& coding,
+                                                const Eigen::MatrixXd& numeric) {
+  if (numeric.cols() != coding.num_numeric) {
+    return absl::InvalidArgumentError(absl::StrCat("crossed design: ", numeric.cols(),
+                                                   " numeric columns for ", coding.num_numeric,
+                                                   " numeric factors"));
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> combinations,
+                            LevelCombinations(coding));
+  const std::vector<int> cat = CategoricalFactors(coding);
+  const Eigen::Index runs = numeric.rows();
+  Eigen::MatrixXd points(runs * static_cast<Eigen::Index>(combinations.size()),
+                         static_cast<Eigen::Index>(coding.factors.size()));
+  Eigen::Index row = 0;
+  for (const std::vector<int>& levels : combinations) {
+    for (Eigen::Index i = 0; i < runs; ++i, ++row) {
+      for (size_t j = 0; j < coding.factors.size(); ++j) {
+        if (coding.numeric_index[j] >= 0) points(row, j) = numeric(i, coding.numeric_index[j]);
+      }
+      for (size_t c = 0; c < cat.size(); ++c) points(row, cat[c]) = levels[c];
+    }
+  }
+  return points;
+}
+
+Eigen::MatrixXd CategoricalModelMatrix(const CategoricalModel& model,
+                                       const Eigen::MatrixXd& points) {
+  return ModelMatrix(model.columns, DesignCoordinates(model.coding, points));
+}
+
+Term NumericPart(const CategoricalModel& model, int column) {
+  const FactorCoding& coding = model.coding;
+  Term g{std::vector<int>(coding.num_numeric, 0)};
+  for (size_t j = 0; j < coding.factors.size(); ++j) {
+    if (coding.numeric_index[j] >= 0) {
+      g.powers[coding.numeric_index[j]] = model.columns[column].powers[coding.offset[j]];
+    }
+  }
+  return g;
+}
+
+double CategoricalPart(const CategoricalModel& model, int column, const std::vector<int>& levels) {
+  const FactorCoding& coding = model.coding;
+  const std::vector<int> cat = CategoricalFactors(coding);
+  double value = 1;
+  for (size_t c = 0; c < cat.size(); ++c) {
+    const int l = static_cast<int>(coding.factors[cat[c]].levels.size());
+    const int o = coding.offset[cat[c]];
+    const Eigen::VectorXd code = EffectCode(l, levels[c]);
+    for (int i = 0; i < l - 1; ++i) {
+      const int power = model.columns[column].powers[o + i];
+      if (power > 0) value *= std::pow(code(i), power);
+    }
+  }
+  return value;
+}
+
 absl::StatusOr<ResponseSurfaceFit> FitCategorical(const CategoricalModel& model,
                                                   const Eigen::MatrixXd& coordinates,
                                                   const Eigen::VectorXd& y,
@@ -232,33 +289,15 @@ absl::StatusOr<ResponseSurfaceFit> FitCategorical(const CategoricalModel& model,
 ResponseSurfaceFit LevelFit(const CategoricalModel& model, const ResponseSurfaceFit& fit,
                             const std::vector<int>& levels) {
   const FactorCoding& coding = model.coding;
-  const std::vector<int> cat = CategoricalFactors(coding);
-  // The coordinate values of the categorical factors at these levels.
-  Eigen::VectorXd code = Eigen::VectorXd::Zero(coding.num_coordinates);
-  for (size_t c = 0; c < cat.size(); ++c) {
-    const int l = static_cast<int>(coding.factors[cat[c]].levels.size());
-    code.segment(coding.offset[cat[c]], l - 1) = EffectCode(l, levels[c]);
-  }
   std::vector<Term> monomials;
   std::vector<std::pair<int, double>> row_of_column;  // (monomial, constant factor)
-  for (const Term& column : model.columns) {
-    Term g{std::vector<int>(coding.num_numeric, 0)};
-    double constant = 1;
-    for (size_t j = 0; j < coding.factors.size(); ++j) {
-      const int o = coding.offset[j];
-      if (!coding.factors[j].IsCategorical()) {
-        g.powers[coding.numeric_index[j]] = column.powers[o];
-        continue;
-      }
-      const int l = static_cast<int>(coding.factors[j].levels.size());
-      for (int i = 0; i < l - 1; ++i) {
-        if (column.powers[o + i] > 0) constant *= std::pow(code(o + i), column.powers[o + i]);
-      }
-    }
+  for (size_t c = 0; c < model.columns.size(); ++c) {
+    const Term g = NumericPart(model, static_cast<int>(c));
     size_t m = 0;
     while (m < monomials.size() && !(monomials[m] == g)) ++m;
     if (m == monomials.size()) monomials.push_back(g);
-    row_of_column.emplace_back(static_cast<int>(m), constant);
+    row_of_column.emplace_back(static_cast<int>(m),
+                               CategoricalPart(model, static_cast<int>(c), levels));
   }
   const Eigen::Index p = static_cast<Eigen::Index>(model.columns.size());
   const Eigen::Index q = static_cast<Eigen::Index>(monomials.size());

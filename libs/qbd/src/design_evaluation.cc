@@ -20,6 +20,16 @@ Eigen::VectorXd Spv(const Eigen::MatrixXd& rows, const Eigen::MatrixXd& inverse,
   return n * ((rows * inverse).array() * rows.array()).rowwise().sum();
 }
 
+// The region points of EvaluateDesign: five levels per factor while that stays within
+// kMaxCandidates, else three, else two.
+absl::StatusOr<CandidateSet> RegionGrid(const DesignRegion& region) {
+  int levels = 5;
+  while (levels > 2 && std::pow(static_cast<double>(levels), region.num_factors()) > kMaxCandidates)
+    levels -= 2;
+  if (levels < 2) levels = 2;
+  return GridCandidates(region, levels);
+}
+
 }  // namespace
 
 double TermTestPower(double noncentrality, int residual_df, double alpha) {
@@ -130,11 +140,7 @@ absl::StatusOr<DesignEvaluation> EvaluateDesign(const Eigen::MatrixXd& coded,
     return absl::InvalidArgumentError("model: terms[0] must be the intercept");
   }
   const int k = region.num_factors();
-  // Five levels per factor while that stays within kMaxCandidates, else three, else two.
-  int levels = 5;
-  while (levels > 2 && std::pow(static_cast<double>(levels), k) > kMaxCandidates) levels -= 2;
-  if (levels < 2) levels = 2;
-  BLENDSIM_ASSIGN_OR_RETURN(CandidateSet grid, GridCandidates(region, levels));
+  BLENDSIM_ASSIGN_OR_RETURN(CandidateSet grid, RegionGrid(region));
   Eigen::MatrixXd points(grid.coded.rows() + coded.rows(), k);
   points << grid.coded, coded;
   BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd quadrature, RegionQuadraturePoints(region));
@@ -144,6 +150,39 @@ absl::StatusOr<DesignEvaluation> EvaluateDesign(const Eigen::MatrixXd& coded,
   return EvaluateModelMatrix(ModelMatrix(terms, coded), names, /*has_intercept=*/true,
                              ModelMatrix(terms, points), ModelMatrix(terms, quadrature), moments,
                              options);
+}
+
+absl::StatusOr<DesignEvaluation> EvaluateCategoricalDesign(const CategoricalModel& model,
+                                                           const Eigen::MatrixXd& points,
+                                                           const DesignRegion& numeric_region,
+                                                           const EvaluationOptions& options) {
+  const FactorCoding& coding = model.coding;
+  if (points.cols() != static_cast<Eigen::Index>(coding.factors.size())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("design has ", points.cols(), " factors, the model ", coding.factors.size()));
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> combinations,
+                            LevelCombinations(coding));
+  // The numeric region's grid and quadrature (one empty point without numeric factors).
+  Eigen::MatrixXd grid(1, 0), quadrature(1, 0);
+  if (coding.num_numeric > 0) {
+    BLENDSIM_RETURN_IF_ERROR(ValidateRegion(numeric_region));
+    BLENDSIM_ASSIGN_OR_RETURN(CandidateSet g, RegionGrid(numeric_region));
+    grid = g.coded;
+    const int max_points =
+        std::max(1 << coding.num_numeric, kMaxCandidates / static_cast<int>(combinations.size()));
+    BLENDSIM_ASSIGN_OR_RETURN(quadrature, RegionQuadraturePoints(numeric_region, max_points));
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd crossed_grid, CrossWithLevels(coding, grid));
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd crossed_quadrature,
+                            CrossWithLevels(coding, quadrature));
+  Eigen::MatrixXd region_points(crossed_grid.rows() + points.rows(), points.cols());
+  region_points << crossed_grid, points;
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd moments,
+                            CategoricalRegionMoments(model, numeric_region));
+  return EvaluateModelMatrix(CategoricalModelMatrix(model, points), model.column_names,
+                             /*has_intercept=*/true, CategoricalModelMatrix(model, region_points),
+                             CategoricalModelMatrix(model, crossed_quadrature), moments, options);
 }
 
 }  // namespace blendsim::qbd

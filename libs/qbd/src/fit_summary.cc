@@ -4,8 +4,12 @@
 #include <cmath>
 #include <limits>
 
+#include <functional>
+#include <utility>
+
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "blendsim/common/status_macros.h"
 
 namespace blendsim::qbd {
 namespace {
@@ -72,10 +76,16 @@ std::vector<Term> FullPolynomial(int k, int order) {
   return terms;
 }
 
-absl::StatusOr<FitSummary> SummarizeFit(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
-                                        const FitSummaryOptions& options) {
+namespace {
+
+// The summary over the given orders (name, terms); `columns` gives an order's model matrix
+// and its column count.
+absl::StatusOr<FitSummary> Summarize(
+    const Eigen::MatrixXd& coded, const Eigen::VectorXd& y, int k,
+    const std::vector<std::pair<const char*, std::vector<Term>>>& models,
+    const std::function<absl::StatusOr<Eigen::MatrixXd>(const std::vector<Term>&)>& columns,
+    const FitSummaryOptions& options) {
   const int n = static_cast<int>(coded.rows());
-  const int k = static_cast<int>(coded.cols());
   if (y.size() != n) {
     return absl::InvalidArgumentError(
         absl::StrCat("fit summary: ", n, " design rows but ", y.size(), " responses"));
@@ -83,10 +93,6 @@ absl::StatusOr<FitSummary> SummarizeFit(const Eigen::MatrixXd& coded, const Eige
   if (n < 2 || k < 1) return absl::InvalidArgumentError("fit summary: need >= 2 runs, 1 factor");
   if (!coded.allFinite() || !y.allFinite()) {
     return absl::InvalidArgumentError("fit summary: data contain NaN or infinite values");
-  }
-  if (options.max_order < 1 || options.max_order > 3) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("fit summary: max_order must be 1..3, got ", options.max_order));
   }
   FitSummary s;
   s.num_runs = n;
@@ -112,30 +118,16 @@ absl::StatusOr<FitSummary> SummarizeFit(const Eigen::MatrixXd& coded, const Eige
     s.pure_error_df += static_cast<int>(group.size()) - 1;
   }
 
-  const char* names[] = {"Linear", "2FI", "Quadratic", "Cubic"};
   double previous_rss = s.corrected_total_ss;
   int previous_rank = 1;
-  // 2FI is its own step: order 2 without the squares.
-  std::vector<std::vector<Term>> models;
-  models.push_back(FullPolynomial(k, 1));
-  if (options.max_order >= 2) {
-    std::vector<Term> two_fi;
-    for (const Term& t : FullPolynomial(k, 2)) {
-      if (*std::max_element(t.powers.begin(), t.powers.end()) <= 1) two_fi.push_back(t);
-    }
-    if (two_fi.size() > models.back().size()) models.push_back(two_fi);
-    models.push_back(FullPolynomial(k, 2));
-  }
-  if (options.max_order >= 3) models.push_back(FullPolynomial(k, 3));
-  for (size_t m = 0; m < models.size(); ++m) {
+  for (const auto& [name, terms] : models) {
     OrderSummary o;
-    // With one factor there is no 2FI step: names follow the models actually built.
-    const bool has_2fi = k >= 2;
-    o.name = names[has_2fi || m == 0 ? m : m + 1];
-    o.terms = models[m];
-    const Projection p = Project(ModelMatrix(o.terms, coded), y);
+    o.name = name;
+    o.terms = terms;
+    BLENDSIM_ASSIGN_OR_RETURN(const Eigen::MatrixXd x, columns(o.terms));
+    const Projection p = Project(x, y);
     o.rank = p.rank;
-    o.aliased = p.rank < static_cast<int>(o.terms.size());
+    o.aliased = p.rank < static_cast<int>(x.cols());
     o.residual_ss = p.residual_ss;
     o.residual_df = n - p.rank;
     o.sequential_ss = std::max(0.0, previous_rss - p.residual_ss);
@@ -180,6 +172,74 @@ absl::StatusOr<FitSummary> SummarizeFit(const Eigen::MatrixXd& coded, const Eige
     }
   }
   return s;
+}
+
+// Linear, 2FI (order 2 without the squares), Quadratic, Cubic up to max_order, keeping the
+// terms `keep` accepts and leaving out an order that adds no term to the one before it.
+std::vector<std::pair<const char*, std::vector<Term>>> Orders(
+    int k, int max_order, const std::function<bool(const Term&)>& keep) {
+  auto kept = [&keep](std::vector<Term> terms) {
+    std::erase_if(terms, [&keep](const Term& t) { return !keep(t); });
+    return terms;
+  };
+  std::vector<std::pair<const char*, std::vector<Term>>> models = {
+      {"Linear", kept(FullPolynomial(k, 1))}};
+  auto add = [&models](const char* name, std::vector<Term> terms) {
+    if (terms.size() > models.back().second.size()) models.emplace_back(name, std::move(terms));
+  };
+  if (max_order >= 2) {
+    std::vector<Term> two_fi;
+    for (const Term& t : FullPolynomial(k, 2)) {
+      if (*std::max_element(t.powers.begin(), t.powers.end()) <= 1) two_fi.push_back(t);
+    }
+    add("2FI", kept(std::move(two_fi)));
+    add("Quadratic", kept(FullPolynomial(k, 2)));
+  }
+  if (max_order >= 3) add("Cubic", kept(FullPolynomial(k, 3)));
+  return models;
+}
+
+absl::Status CheckMaxOrder(const FitSummaryOptions& options) {
+  if (options.max_order < 1 || options.max_order > 3) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("fit summary: max_order must be 1..3, got ", options.max_order));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<FitSummary> SummarizeFit(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
+                                        const FitSummaryOptions& options) {
+  BLENDSIM_RETURN_IF_ERROR(CheckMaxOrder(options));
+  const int k = static_cast<int>(coded.cols());
+  return Summarize(
+      coded, y, k, Orders(k, options.max_order, [](const Term&) { return true; }),
+      [&coded](const std::vector<Term>& terms) -> absl::StatusOr<Eigen::MatrixXd> {
+        return ModelMatrix(terms, coded);
+      },
+      options);
+}
+
+absl::StatusOr<FitSummary> SummarizeCategoricalFit(const Eigen::MatrixXd& coordinates,
+                                                   const Eigen::VectorXd& y,
+                                                   const FactorCoding& coding,
+                                                   const FitSummaryOptions& options) {
+  BLENDSIM_RETURN_IF_ERROR(CheckMaxOrder(options));
+  const int k = static_cast<int>(coding.factors.size());
+  auto has_no_categorical_power = [&coding](const Term& t) {
+    for (size_t j = 0; j < t.powers.size(); ++j) {
+      if (coding.factors[j].IsCategorical() && t.powers[j] > 1) return false;
+    }
+    return true;
+  };
+  return Summarize(
+      coordinates, y, k, Orders(k, options.max_order, has_no_categorical_power),
+      [&coding, &coordinates](const std::vector<Term>& terms) -> absl::StatusOr<Eigen::MatrixXd> {
+        BLENDSIM_ASSIGN_OR_RETURN(const CategoricalModel model, ExpandModel(coding, terms));
+        return ModelMatrix(model.columns, coordinates);
+      },
+      options);
 }
 
 }  // namespace blendsim::qbd

@@ -439,6 +439,27 @@ absl::StatusOr<Eigen::MatrixXd> RegionMoments(const std::vector<Term>& terms,
   return PointMoments(ModelMatrix(terms, points));
 }
 
+absl::StatusOr<Eigen::MatrixXd> CategoricalRegionMoments(const CategoricalModel& model,
+                                                         const DesignRegion& numeric_region) {
+  const int p = static_cast<int>(model.columns.size());
+  std::vector<Term> numeric;
+  for (int c = 0; c < p; ++c) numeric.push_back(NumericPart(model, c));
+  Eigen::MatrixXd b = Eigen::MatrixXd::Ones(p, p);
+  if (model.coding.num_numeric > 0) {
+    BLENDSIM_ASSIGN_OR_RETURN(b, RegionMoments(numeric, numeric_region));
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> combinations,
+                            LevelCombinations(model.coding));
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(p, p);
+  for (const std::vector<int>& levels : combinations) {
+    Eigen::VectorXd part(p);
+    for (int a = 0; a < p; ++a) part(a) = CategoricalPart(model, a, levels);
+    c += part * part.transpose();
+  }
+  c /= static_cast<double>(combinations.size());
+  return Eigen::MatrixXd(b.cwiseProduct(c));
+}
+
 const char* OptimalityCriterionName(OptimalityCriterion criterion) {
   return criterion == OptimalityCriterion::kD ? "D" : "I";
 }

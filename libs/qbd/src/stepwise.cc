@@ -29,18 +29,39 @@ std::string P(double p) { return absl::StrFormat("%.4g", p); }
 
 class Selection {
  public:
-  Selection(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y, const std::vector<Term>& scope,
-            const StepwiseOptions& options)
-      : coded_(coded), y_(y), scope_(scope), options_(options), in_(scope.size(), false) {}
+  // coding: the categorical factors' coding (coded then holds the effect-coded coordinates),
+  // or nullptr for numeric factors.
+  Selection(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y, const FactorCoding* coding,
+            const std::vector<Term>& scope, const StepwiseOptions& options)
+      : coded_(coded),
+        y_(y),
+        coding_(coding),
+        scope_(scope),
+        options_(options),
+        in_(scope.size(), false) {}
 
   std::vector<bool>& in() { return in_; }
 
-  absl::StatusOr<ResponseSurfaceFit> Fit(const std::vector<bool>& in) const {
+  std::vector<Term> Terms(const std::vector<bool>& in) const {
     std::vector<Term> terms;
     for (size_t j = 0; j < scope_.size(); ++j) {
       if (in[j]) terms.push_back(scope_[j]);
     }
-    return FitResponseSurface(coded_, y_, std::move(terms), options_.fit);
+    return terms;
+  }
+
+  absl::StatusOr<ResponseSurfaceFit> Fit(const std::vector<bool>& in) const {
+    if (coding_ == nullptr) return FitResponseSurface(coded_, y_, Terms(in), options_.fit);
+    BLENDSIM_ASSIGN_OR_RETURN(CategoricalModel model, ExpandModel(*coding_, Terms(in)));
+    return FitCategorical(model, coded_, y_, options_.fit);
+  }
+
+  // The p of scope term j (in the model `in` of `fit`): its coefficient's t test, or with
+  // categorical factors the F test of the term's columns as a whole (its ANOVA row; the same p
+  // for a one-column term).
+  double PValue(const ResponseSurfaceFit& fit, const std::vector<bool>& in, size_t j) const {
+    const int pos = Position(in, j);
+    return coding_ == nullptr ? fit.coefficients[pos].p_value : fit.anova[pos].p_value;
   }
 
   // Index of scope term j among the model's coefficients.
@@ -76,6 +97,7 @@ class Selection {
  private:
   const Eigen::MatrixXd& coded_;
   const Eigen::VectorXd& y_;
+  const FactorCoding* coding_;
   const std::vector<Term>& scope_;
   const StepwiseOptions& options_;
   std::vector<bool> in_;
@@ -129,9 +151,12 @@ double Aicc(const OlsFit& ols) {
   return n * std::log(ols.residual_ss / n) + 2 * k + 2 * k * (k + 1) / (n - k - 1);
 }
 
-absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
-                                        const std::vector<Term>& scope,
-                                        const StepwiseOptions& options) {
+namespace {
+
+absl::StatusOr<StepwiseResult> RunStepwise(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
+                                           const FactorCoding* coding,
+                                           const std::vector<Term>& scope,
+                                           const StepwiseOptions& options) {
   if (scope.empty() || scope[0].Order() != 0) {
     return absl::InvalidArgumentError("stepwise: scope[0] must be the intercept");
   }
@@ -151,7 +176,7 @@ absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eige
                      options.alpha_remove, ") for both directions, or a term could cycle"));
   }
 
-  Selection sel(coded, y, scope, options);
+  Selection sel(coded, y, coding, scope, options);
   std::vector<bool>& in = sel.in();
   in[0] = true;
   if (options.direction == StepwiseDirection::kBackward) in.assign(scope.size(), true);
@@ -169,7 +194,7 @@ absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eige
     if (backward) {
       for (size_t j = 1; j < sel.size(); ++j) {
         if (!sel.Removable(j)) continue;
-        Move m{j, false, fit.coefficients[sel.Position(in, j)].p_value, kInf, std::nullopt};
+        Move m{j, false, sel.PValue(fit, in, j), kInf, std::nullopt};
         if (!by_p) {
           std::vector<bool> without = in;
           without[j] = false;
@@ -188,7 +213,7 @@ absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eige
         with[j] = true;
         auto f = sel.Fit(with);
         if (!f.ok()) continue;  // no residual df left, or aliased with the model's terms
-        Move m{j, true, f->coefficients[sel.Position(with, j)].p_value, Aicc(f->ols), std::nullopt};
+        Move m{j, true, sel.PValue(*f, with, j), Aicc(f->ols), std::nullopt};
         m.fit = std::move(*f);
         entries.push_back(std::move(m));
       }
@@ -251,7 +276,7 @@ absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eige
     for (size_t j = 1; j < sel.size(); ++j) {
       const int holder = in[j] ? sel.Holder(j) : -1;
       if (holder < 0) continue;
-      const double p = fit.coefficients[sel.Position(in, j)].p_value;
+      const double p = sel.PValue(fit, in, j);
       if (by_p) {
         if (!(p > options.alpha_remove)) continue;
         result.held_by_hierarchy.push_back(absl::StrCat(sel.Name(j), " (p = ", P(p), " > ",
@@ -269,7 +294,24 @@ absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eige
     }
   }
   result.fit = std::move(fit);
+  result.terms = sel.Terms(in);
   return result;
+}
+
+}  // namespace
+
+absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
+                                        const std::vector<Term>& scope,
+                                        const StepwiseOptions& options) {
+  return RunStepwise(coded, y, nullptr, scope, options);
+}
+
+absl::StatusOr<StepwiseResult> StepwiseCategorical(const Eigen::MatrixXd& coordinates,
+                                                   const Eigen::VectorXd& y,
+                                                   const FactorCoding& coding,
+                                                   const std::vector<Term>& scope,
+                                                   const StepwiseOptions& options) {
+  return RunStepwise(coordinates, y, &coding, scope, options);
 }
 
 }  // namespace blendsim::qbd

@@ -190,6 +190,22 @@ TEST(QbdBlockedFit, MontgomeryFiltrationInTwoBlocksConfoundingABCD) {
     EXPECT_NEAR(a.ci_low, b.ci_low, 1e-12);
     EXPECT_NEAR(a.pi_high, b.pi_high, 1e-12);
   }
+  // Each block's surface gives its runs' fitted values of [X Z] and their standard errors
+  // s sqrt(h_ii) (the hat matrix of the blocked fit), and is the average shifted by the effect.
+  for (int g = 1; g <= 2; ++g) {
+    auto surface = BlockSurface(*fit, g, 0.95);
+    ASSERT_TRUE(surface.ok()) << surface.status();
+    EXPECT_NEAR(surface->coefficients[0].estimate,
+                fit->coefficients[0].estimate + fit->block_effects[g - 1], 1e-12);
+    for (int i = 0; i < 16; ++i) {
+      if (block[i] != g) continue;
+      const Prediction r = Predict(*surface, x.row(i).transpose(), 0.95);
+      EXPECT_NEAR(r.mean, fit->ols.fitted(i), 1e-10) << "run " << i + 1;
+      EXPECT_NEAR(r.se_mean, fit->ols.residual_sd * std::sqrt(fit->ols.leverage(i)), 1e-10)
+          << "run " << i + 1;
+    }
+  }
+  EXPECT_FALSE(BlockSurface(*fit, 3).ok());
 }
 
 }  // namespace

@@ -11,8 +11,13 @@
 #include <cmath>
 #include <vector>
 
+#include "blendsim/qbd/design.h"
+#include "blendsim/qbd/design_evaluation.h"
+#include "blendsim/qbd/optimal_design.h"
 #include "blendsim/qbd/regression.h"
 #include "blendsim/qbd/response_surface.h"
+#include "blendsim/qbd/stepwise.h"
+#include "coded_box.h"
 
 namespace blendsim::qbd {
 namespace {
@@ -114,6 +119,47 @@ TEST(QbdCategorical, BatteryLifeBothFactorsCategoricalGivesMontgomerysTable5_5) 
                   1e-9);
     }
   }
+}
+
+// Stepwise over term groups: every term of Table 5.5 is significant at 0.05, so forward
+// selection enters all three (each categorical term's columns at once, its p the F test of the
+// whole term: the interaction's 0.0186 on 4 df enters last, once both main effects are in) and
+// backward elimination removes nothing.
+TEST(QbdCategorical, StepwiseOnBatteryLifeKeepsMaterialTemperatureAndTheirInteraction) {
+  const FactorCoding coding =
+      Coding({kMaterial, ModelFactor{"temperature_f", {"15", "70", "125"}}});
+  const Battery b = BatteryData(false);
+  const Eigen::MatrixXd coordinates = DesignCoordinates(coding, b.points);
+  auto scope = ParseModel("x1,x2,x1x2", 2);
+  ASSERT_TRUE(scope.ok());
+  StepwiseOptions forward;
+  forward.direction = StepwiseDirection::kForward;
+  auto f = StepwiseCategorical(coordinates, b.life, coding, *scope, forward);
+  ASSERT_TRUE(f.ok()) << f.status();
+  ASSERT_EQ(f->steps.size(), 3u);
+  EXPECT_EQ(f->steps[0].term, "x2");
+  EXPECT_EQ(f->steps[1].term, "x1");
+  EXPECT_EQ(f->steps[2].term, "x1x2");
+  EXPECT_NEAR(f->steps[2].p_value, 0.0186, 5e-5);
+  ASSERT_EQ(f->terms.size(), 4u);
+  EXPECT_EQ(f->fit.terms.size(), 9u);  // the interaction's four columns entered together
+  EXPECT_NEAR(f->fit.FindAnova("x1")->p_value, 0.0020, 5e-5);
+  EXPECT_NEAR(f->fit.FindAnova("Residual")->sum_of_squares, 18230.75, 0.005);
+
+  StepwiseOptions backward;
+  backward.alpha_remove = 0.05;
+  auto r = StepwiseCategorical(coordinates, b.life, coding, *scope, backward);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->steps.empty());
+  EXPECT_EQ(r->terms.size(), 4u);
+  // At alpha to remove 0.01 the interaction (p 0.0186) leaves as one group of four columns,
+  // and the main effects (p 0.0020 and < 0.0001 without it) stay.
+  backward.alpha_remove = 0.01;
+  auto strict = StepwiseCategorical(coordinates, b.life, coding, *scope, backward);
+  ASSERT_TRUE(strict.ok()) << strict.status();
+  ASSERT_EQ(strict->steps.size(), 1u);
+  EXPECT_EQ(strict->steps[0].term, "x1x2");
+  EXPECT_EQ(strict->fit.terms.size(), 5u);
 }
 
 TEST(QbdCategorical, BatteryLifeNumericQuadraticTemperature) {
@@ -232,6 +278,78 @@ TEST(QbdCategorical, LevelCombinationsEnumerateEveryLevelFirstFactorFastest) {
   EXPECT_EQ((*all)[1], (std::vector<int>{1, 0}));
   EXPECT_EQ((*all)[3], (std::vector<int>{0, 1}));
   EXPECT_EQ(LevelCombinationText(coding, (*all)[5]), "material = M3, supplier = Q");
+}
+
+// Designs with categorical factors (x1, x2 numeric, x3 categorical): a numeric design crossed with
+// every level combination, its evaluation and D-optimal choice from a crossed candidate set.
+// Reference values are closed forms: for a Kronecker-product information matrix |A (x) B| = |A|^pb
+// |B|^pa, so the D-efficiency 100 |X'X|^(1/p) / N of a crossed design with the full product model
+// is D(categorical part) * D(numeric part) / 100; one replicate of an L-level factor in effect
+// coding has X'X = diag(L, I + J), |X'X| = L^2 and D = 100 L^(2/L - 1) (69.336 % for L = 3).
+TEST(QbdCategoricalDesign, CrossedFactorialHasEveryLevelEquallyOften) {
+  const FactorCoding coding = Coding({{"fill"}, {"speed"}, {"blender", {"A", "B", "C"}}});
+  auto factorial = FullFactorial({2, 2});
+  ASSERT_TRUE(factorial.ok());
+  auto crossed = CrossWithLevels(coding, factorial->coded);
+  ASSERT_TRUE(crossed.ok()) << crossed.status();
+  ASSERT_EQ(crossed->rows(), 12);
+  for (int level = 0; level < 3; ++level) {
+    EXPECT_EQ((crossed->col(2).array() == level).count(), 4) << "level " << level;
+    // Within each level the numeric runs are the whole factorial.
+    EXPECT_EQ(crossed->block(4 * level, 0, 4, 2), factorial->coded);
+  }
+}
+
+TEST(QbdCategoricalDesign, CrossedDesignDEfficiencyIsTheProductOfItsParts) {
+  const FactorCoding coding = Coding({{"fill"}, {"speed"}, {"blender", {"A", "B", "C"}}});
+  auto factorial = FullFactorial({2, 2});
+  ASSERT_TRUE(factorial.ok());
+  auto crossed = CrossWithLevels(coding, factorial->coded);
+  ASSERT_TRUE(crossed.ok());
+  // The 2FI model in fill and speed, every term crossed with the blender.
+  const CategoricalModel model = Model(coding, "x1,x2,x3,x1x2,x1x3,x2x3,x1x2x3");
+  ASSERT_EQ(model.columns.size(), 12u);
+  auto e = EvaluateCategoricalDesign(model, *crossed, testing::CodedBox(2));
+  ASSERT_TRUE(e.ok()) << e.status();
+  const double numeric = 100;  // the 2^2 factorial for its 2FI model: X'X = 4 I
+  const double categorical = 100 * std::pow(3.0, 2.0 / 3 - 1);
+  EXPECT_NEAR(categorical, 69.336127, 1e-6);
+  EXPECT_NEAR(e->d_efficiency, numeric * categorical / 100, 1e-9);
+  EXPECT_EQ(e->runs, 12);
+  EXPECT_EQ(e->residual_df, 0);
+}
+
+TEST(QbdCategoricalDesign, MomentsAverageOverTheBoxAndTheLevels) {
+  // Columns 1, x1, x2[A], x2[B] (x2 of levels A, B, C coded (1,0), (0,1), (-1,-1)).
+  const CategoricalModel model = Model(Coding({{"fill"}, {"blender", {"A", "B", "C"}}}), "x1,x2");
+  auto b = CategoricalRegionMoments(model, testing::CodedBox(1));
+  ASSERT_TRUE(b.ok()) << b.status();
+  Eigen::MatrixXd expected(4, 4);
+  expected << 1, 0, 0, 0, 0, 1.0 / 3, 0, 0, 0, 0, 2.0 / 3, 1.0 / 3, 0, 0, 1.0 / 3, 2.0 / 3;
+  EXPECT_LT((*b - expected).cwiseAbs().maxCoeff(), 1e-15) << *b;
+}
+
+TEST(QbdCategoricalDesign, DOptimalFromCrossedCandidatesEstimatesTheModel) {
+  const FactorCoding coding = Coding({{"fill"}, {"speed"}, {"blender", {"A", "B", "C"}}});
+  auto grid = GridCandidates(testing::CodedBox(2), 3);
+  ASSERT_TRUE(grid.ok());
+  auto candidates = CrossWithLevels(coding, grid->coded);
+  ASSERT_TRUE(candidates.ok());
+  ASSERT_EQ(candidates->rows(), 27);
+  // Quadratic in fill and speed plus the blender and its interactions with the main effects.
+  const CategoricalModel model = Model(coding, "x1,x2,x3,x1x2,x1^2,x2^2,x1x3,x2x3");
+  ASSERT_EQ(model.columns.size(), 12u);
+  OptimalDesignOptions o;
+  o.runs = 16;
+  auto design = SelectOptimalDesign(CategoricalModelMatrix(model, *candidates), o);
+  ASSERT_TRUE(design.ok()) << design.status();
+  Eigen::MatrixXd points(o.runs, 3);
+  for (int i = 0; i < o.runs; ++i) points.row(i) = candidates->row(design->candidate[i]);
+  const Eigen::MatrixXd x = CategoricalModelMatrix(model, points);
+  EXPECT_EQ(Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(x).rank(), 12);
+  for (int level = 0; level < 3; ++level) {
+    EXPECT_GE((points.col(2).array() == level).count(), 4) << "level " << level;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // `qbd fit` of a blocked study: the response surface with a block effect (docs/qbd.md
 // "Optimal and mixture designs", blocks).
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -112,45 +113,71 @@ void JsonBlockedFit(Json& j, const Study& study, const ResponseSpec& response,
 }
 
 // The figures of a response-surface fit drawn from the average block's surface (block effects
-// 0, as the predictions): --plot the first response's contour; --plot-dir each response's
-// contour, surface, perturbation, interaction and diagnostic plots.
+// 0, as the predictions) or with --block from that block's (BlockSurface), the caption naming
+// which: --plot the first response's contour; --plot-dir each response's contour, surface,
+// perturbation, interaction and diagnostic plots.
+// --block: the 1-based block the figures draw, 0 for the average block.
+absl::StatusOr<int> ChosenBlock(const Study& study, const BlockLabels& blocks,
+                                const FitOutputOptions& o) {
+  if (o.block.empty()) return 0;
+  if (o.plot.empty() && o.plot_dir.empty()) {
+    return absl::InvalidArgumentError(
+        "--block chooses the block the figures draw: give --plot or --plot-dir");
+  }
+  const auto it = std::find(blocks.names.begin(), blocks.names.end(), o.block);
+  if (it == blocks.names.end()) {
+    return absl::InvalidArgumentError(absl::StrCat("--block '", o.block, "' is not a block of ",
+                                                   study.block_column, " (blocks ",
+                                                   absl::StrJoin(blocks.names, ", "), ")"));
+  }
+  return static_cast<int>(it - blocks.names.begin()) + 1;
+}
+
 absl::Status WriteBlockedFigures(const Study& study, const Eigen::MatrixXd& coded,
+                                 const BlockLabels& blocks, int block,
                                  const std::vector<ResponseSpec>& responses,
                                  const std::vector<BlockedResult>& results,
                                  const FitOutputOptions& o) {
   if (o.plot.empty() && o.plot_dir.empty()) return absl::OkStatus();
   BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(study, o.axes, o.at, 2));
   std::vector<plot::FigureContents> figures;
-  auto contour = [&](size_t i, const ResponseSurfaceFit& average,
-                     const std::string& path) -> absl::StatusOr<plot::FigureContents> {
-    PlaneResponse response;
-    response.fit = &average;
-    response.label = ResponseLabel(responses[i]);
-    response.lower = responses[i].spec_lower;
-    response.upper = responses[i].spec_upper;
-    PlaneFigure figure;
-    figure.title =
-        absl::StrCat(response.label, ", average block (block effects 0)", SliceLabel(study, grid));
-    figure.limit_kind = "specification limits";
-    return DrawContour(study, coded, response, grid, figure, path);
-  };
   for (size_t i = 0; i < results.size(); ++i) {
     if (o.plot_dir.empty() && i > 0) break;
-    const ResponseSurfaceFit average = AverageBlockSurface(results[i].fit, o.confidence);
+    const BlockedFit& fit = results[i].fit;
+    ResponseSurfaceFit surface = AverageBlockSurface(fit, o.confidence);
+    std::string which = "average block (block effects 0)";
+    if (block > 0) {
+      BLENDSIM_ASSIGN_OR_RETURN(surface, BlockSurface(fit, block, o.confidence));
+      which = absl::StrFormat("block %s (block effect %+.4f added)", blocks.names[block - 1],
+                              fit.block_effects[block - 1]);
+    }
+    auto contour = [&](const std::string& path) -> absl::StatusOr<plot::FigureContents> {
+      PlaneResponse response;
+      response.fit = &surface;
+      response.label = ResponseLabel(responses[i]);
+      response.lower = responses[i].spec_lower;
+      response.upper = responses[i].spec_upper;
+      PlaneFigure figure;
+      figure.title = absl::StrCat(response.label, ", ", which, SliceLabel(study, grid));
+      figure.limit_kind = "specification limits";
+      return DrawContour(study, coded, response, grid, figure, path);
+    };
     if (i == 0 && !o.plot.empty()) {
-      BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, contour(0, average, o.plot));
+      BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, contour(o.plot));
       figures.push_back(std::move(c));
     }
     if (o.plot_dir.empty()) continue;
     const std::string base = (std::filesystem::path(o.plot_dir) / responses[i].column).string();
     BLENDSIM_RETURN_IF_ERROR(WriteDiagnosticPlots(base, responses[i].column, false,
                                                   results[i].diagnostics, nullptr, o.json));
-    BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, contour(i, average, base + "-contour.png"));
+    BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c, contour(base + "-contour.png"));
     figures.push_back(std::move(c));
     ResponseSpec labelled = responses[i];
-    labelled.label = absl::StrCat(ResponseLabel(responses[i]), " (average block)");
+    labelled.label =
+        absl::StrCat(ResponseLabel(responses[i]), " (",
+                     block > 0 ? "block " + blocks.names[block - 1] : "average block", ")");
     BLENDSIM_ASSIGN_OR_RETURN(std::vector<plot::FigureContents> model,
-                              DrawModelPlots(study, labelled, average, grid, "", base));
+                              DrawModelPlots(study, labelled, surface, grid, "", base));
     for (plot::FigureContents& m : model) figures.push_back(std::move(m));
   }
   if (!o.json) {
@@ -203,11 +230,12 @@ absl::Status RunBlockedFit(const Study& study, const std::vector<ResponseSpec>& 
   if (!o.plot.empty() || !o.plot_dir.empty()) {
     BLENDSIM_RETURN_IF_ERROR(MakeGrid(study, o.axes, o.at, 2).status());  // before any output
   }
+  BLENDSIM_ASSIGN_OR_RETURN(const int block, ChosenBlock(study, blocks, o));
   BLENDSIM_RETURN_IF_ERROR(EmitFitResults<BlockedFit>(
       responses, results, o,
       [&](Json& j, size_t i) { JsonBlockedFit(j, study, responses[i], blocks, results[i], o); },
       [&](size_t i) { PrintBlockedFit(study, responses[i], blocks, results[i], o); }));
-  return WriteBlockedFigures(study, coded, responses, results, o);
+  return WriteBlockedFigures(study, coded, blocks, block, responses, results, o);
 }
 
 }  // namespace blendsim::qbd::cli

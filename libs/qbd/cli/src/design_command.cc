@@ -21,6 +21,7 @@
 #include "absl/strings/string_view.h"
 #include "blendsim/common/status_macros.h"
 #include "blendsim/qbd/blocks.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/design.h"
 #include "blendsim/qbd/design_evaluation.h"
 #include "blendsim/qbd/mixture_design.h"
@@ -54,7 +55,8 @@ struct DesignFlags {
   double alpha = 0;  // 0: rotatable
   std::vector<std::string> generators;
   std::vector<int> levels;
-  int runs = 0;  // 0: 10 for lhs, p + 5 for optimal designs
+  int runs = 0;        // 0: 10 for lhs, p + 5 for optimal designs
+  int replicates = 1;  // bbd, ccd, full, fractional, lhs: copies of the whole design
   uint64_t seed = 1;
   bool randomize = false;
   bool json = false;
@@ -88,13 +90,14 @@ bool IsMixture(const std::string& type) {
 
 struct RunRow {
   int run = 0;
-  int standard_order = 0;  // 0: none
-  std::string point_type;  // empty: none
-  int candidate = 0;       // 1-based candidate row, optimal designs
-  int blend = 0;           // 1-based mixture blend, mixture designs
-  int block = 0;           // 0: no blocks
-  Eigen::VectorXd actual;  // one per named column
-  Eigen::VectorXd coded;   // one per coded column
+  int standard_order = 0;           // 0: none
+  std::string point_type;           // empty: none
+  int candidate = 0;                // 1-based candidate row, optimal designs
+  int blend = 0;                    // 1-based mixture blend, mixture designs
+  int block = 0;                    // 0: no blocks
+  Eigen::VectorXd actual;           // one per named column
+  Eigen::VectorXd coded;            // one per coded column
+  std::vector<std::string> levels;  // one per categorical factor
 };
 
 struct OptimalInfo {
@@ -112,6 +115,7 @@ struct DesignOutput {
   std::string heading;
   std::vector<std::string> notes;
   std::vector<Factor> named;             // named columns with their ranges
+  std::vector<ModelFactor> categorical;  // categorical factors' columns, after the named ones
   std::vector<std::string> coded_names;  // x1.., or x1'.. z1.. for mixtures
   bool print_actual = true;              // text shows the named columns
   bool has_std = false, has_type = false, has_candidate = false, has_blend = false;
@@ -146,6 +150,90 @@ absl::StatusOr<std::vector<Factor>> ParseFactors(const std::vector<std::string>&
   return factors;
 }
 
+// The factors of a classic or optimal design: numeric ones (NAME:LOW:HIGH, or x1.. of
+// --factors N) and categorical ones (NAME=LEVEL1,LEVEL2,...), in flag order. A point is given
+// per factor: the coded value of a numeric factor, the level index of a categorical one
+// (without categorical factors, the coded point).
+struct DesignFactors {
+  std::vector<Factor> numeric;
+  FactorCoding coding;
+  bool named = false;  // from --factor, not --factors N
+  bool HasCategorical() const { return coding.HasCategorical(); }
+  int size() const { return static_cast<int>(coding.factors.size()); }
+};
+
+absl::StatusOr<DesignFactors> ParseDesignFactors(const DesignFlags& f, int unnamed) {
+  DesignFactors d;
+  std::vector<ModelFactor> factors;
+  for (const std::string& text : f.factors) {
+    std::vector<std::string> levels;
+    BLENDSIM_ASSIGN_OR_RETURN(Factor factor, ParseFactorFlag(text, &levels));
+    if (levels.empty()) d.numeric.push_back(factor);
+    factors.push_back({factor.name, levels});
+  }
+  d.named = !factors.empty();
+  if (!d.named) {
+    if (unnamed <= 0) {
+      return absl::InvalidArgumentError(
+          "give --factor COLUMN:LOW:HIGH (or COLUMN=LEVEL1,LEVEL2,... for a categorical factor) "
+          "per factor or --factors N");
+    }
+    for (int j = 0; j < unnamed; ++j) {
+      d.numeric.push_back({absl::StrCat("x", j + 1), -1, 1});
+      factors.push_back({d.numeric.back().name});
+    }
+  }
+  if (!d.numeric.empty()) BLENDSIM_RETURN_IF_ERROR(ValidateFactors(d.numeric));
+  BLENDSIM_ASSIGN_OR_RETURN(d.coding, MakeFactorCoding(std::move(factors)));
+  return d;
+}
+
+// The named and coded columns of a classic or optimal design (coded ones x1.. by factor
+// number, numeric factors only) and the run rows from per-factor points.
+void SetColumns(const DesignFactors& d, DesignOutput* out) {
+  out->named = d.numeric;
+  out->print_actual = d.named;
+  for (int j = 0; j < d.size(); ++j) {
+    if (d.coding.factors[j].IsCategorical()) {
+      out->categorical.push_back(d.coding.factors[j]);
+    } else {
+      out->coded_names.push_back(absl::StrCat("x", j + 1));
+    }
+  }
+}
+
+RunRow PointRow(const DesignFactors& d, const Eigen::VectorXd& point) {
+  RunRow r;
+  r.coded.resize(d.coding.num_numeric);
+  for (int j = 0; j < d.size(); ++j) {
+    const ModelFactor& factor = d.coding.factors[j];
+    if (factor.IsCategorical()) {
+      r.levels.push_back(factor.levels[static_cast<int>(std::lround(point(j)))]);
+    } else {
+      r.coded(d.coding.numeric_index[j]) = point(j);
+    }
+  }
+  r.actual = CodedToActual(Eigen::MatrixXd(r.coded.transpose()), d.numeric).row(0).transpose();
+  return r;
+}
+
+// A keyword model (linear, 2fi, quadratic, cubic) over categorical factors leaves out the powers
+// of a categorical factor (it has none); a term list is taken as written (ExpandModel refuses
+// such a power by name).
+absl::StatusOr<CategoricalModel> DesignModel(const std::string& spec, const FactorCoding& coding) {
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<Term> terms,
+                            ParseModel(spec, static_cast<int>(coding.factors.size())));
+  if (spec == "linear" || spec == "2fi" || spec == "quadratic" || spec == "cubic") {
+    std::erase_if(terms, [&coding](const Term& t) {
+      for (size_t j = 0; j < t.powers.size(); ++j) {
+        if (coding.factors[j].IsCategorical() && t.powers[j] > 1) return true;
+      }
+      return false;
+    });
+  }
+  return ExpandModel(coding, std::move(terms));
+}
+
 absl::Status CheckRange(const std::string& flag, int value, int low, int high) {
   if (value < low || value > high) {
     return absl::InvalidArgumentError(
@@ -164,43 +252,82 @@ EvaluationOptions EvaluationFlags(const DesignFlags& f) {
 
 std::string ModelText(const std::vector<std::string>& names) { return absl::StrJoin(names, " + "); }
 
-// Blocks and evaluation of a design in coded factor units over `region`.
-absl::Status BlockAndEvaluate(const DesignFlags& f, const Eigen::MatrixXd& coded,
-                              const DesignRegion& region, DesignOutput* out) {
+// Blocks and evaluation of a design over `region` (the numeric factors' box); `points` per
+// factor (DesignFactors).
+absl::Status BlockAndEvaluate(const DesignFlags& f, const DesignFactors& d,
+                              const Eigen::MatrixXd& points, const DesignRegion& region,
+                              DesignOutput* out) {
   if (f.blocks == 1 && !f.evaluate) return absl::OkStatus();
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<Term> terms,
-                            ParseModel(DefaultModel(f), region.num_factors()));
-  std::vector<std::string> names;
-  for (const Term& t : terms) names.push_back(TermName(t));
-  out->model = ModelText(names);
+  BLENDSIM_ASSIGN_OR_RETURN(CategoricalModel model, DesignModel(DefaultModel(f), d.coding));
+  out->model = ModelText(model.column_names);
+  const Eigen::MatrixXd coordinates = DesignCoordinates(d.coding, points);
   if (f.blocks > 1) {
-    BLENDSIM_ASSIGN_OR_RETURN(Blocking b, AssignBlocks(coded, terms, f.blocks));
+    BLENDSIM_ASSIGN_OR_RETURN(Blocking b, AssignBlocks(coordinates, model.columns, f.blocks));
     for (size_t i = 0; i < out->rows.size(); ++i) out->rows[i].block = b.block[i];
     out->blocking = b;
   }
   if (f.evaluate) {
-    BLENDSIM_ASSIGN_OR_RETURN(DesignEvaluation e,
-                              EvaluateDesign(coded, terms, region, EvaluationFlags(f)));
     std::string where = "the coded factor box [-1, 1]^" + std::to_string(region.num_factors());
     for (const LinearConstraint& c : region.constraints) absl::StrAppend(&where, ", ", c.text);
+    DesignEvaluation e;
+    if (d.HasCategorical()) {
+      BLENDSIM_ASSIGN_OR_RETURN(
+          e, EvaluateCategoricalDesign(model, points, region, EvaluationFlags(f)));
+      absl::StrAppend(&where, " x every level combination of ",
+                      absl::StrJoin(out->categorical, ", ",
+                                    [](std::string* o, const ModelFactor& c) {
+                                      absl::StrAppend(o, c.name, " (", c.levels.size(), ")");
+                                    }),
+                      ", equally weighted");
+    } else {
+      BLENDSIM_ASSIGN_OR_RETURN(e,
+                                EvaluateDesign(points, model.columns, region, EvaluationFlags(f)));
+    }
     out->evaluation = EvaluationReport{e, out->model, where, std::nullopt};
   }
   return absl::OkStatus();
 }
 
+// `count` copies of the design, standard orders continued (replicate r numbers its runs
+// r n + 1 .. (r + 1) n).
+Design Replicate(const Design& d, int count) {
+  Design r;
+  const int n = d.num_runs();
+  r.coded.resize(static_cast<Eigen::Index>(n) * count, d.coded.cols());
+  for (int c = 0; c < count; ++c) {
+    r.coded.middleRows(static_cast<Eigen::Index>(c) * n, n) = d.coded;
+    for (int i = 0; i < n; ++i) {
+      r.standard_order.push_back(c * n + d.standard_order[i]);
+      r.point_type.push_back(d.point_type[i]);
+    }
+  }
+  return r;
+}
+
+// The numeric design crossed with every level combination of the categorical factors (the
+// numeric runs fastest); standard orders continued per combination as in Replicate.
+absl::StatusOr<Design> CrossDesign(const DesignFactors& d, const Design& numeric) {
+  if (!d.HasCategorical()) return numeric;
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd points, CrossWithLevels(d.coding, numeric.coded));
+  Design crossed = Replicate(numeric, static_cast<int>(points.rows() / numeric.num_runs()));
+  crossed.coded = std::move(points);
+  return crossed;
+}
+
 absl::StatusOr<DesignOutput> ClassicDesign(const DesignFlags& f) {
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<Factor> factors, ParseFactors(f.factors));
-  const bool named = !factors.empty();
-  int k = factors.empty() ? f.num_factors : static_cast<int>(factors.size());
-  if (f.type == "full" && !f.levels.empty() && factors.empty()) {
-    k = static_cast<int>(f.levels.size());
+  int unnamed = f.num_factors;
+  if (f.type == "full" && !f.levels.empty() && f.factors.empty()) {
+    unnamed = static_cast<int>(f.levels.size());
   }
-  if (k <= 0) {
-    return absl::InvalidArgumentError("give --factor COLUMN:LOW:HIGH per factor or --factors N");
+  BLENDSIM_ASSIGN_OR_RETURN(const DesignFactors factors, ParseDesignFactors(f, unnamed));
+  const int k = factors.coding.num_numeric;
+  if (k == 0 && f.type != "full") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--type ", f.type,
+                     " needs a numeric factor; categorical factors alone make a full "
+                     "(general) factorial: --type full"));
   }
-  if (factors.empty()) {
-    for (int j = 0; j < k; ++j) factors.push_back({absl::StrCat("x", j + 1), -1, 1});
-  }
+  BLENDSIM_RETURN_IF_ERROR(CheckRange("--replicates", f.replicates, 1, 100));
   absl::StatusOr<Design> design;
   CcdOptions ccd;
   if (f.type == "bbd") {
@@ -225,9 +352,16 @@ absl::StatusOr<DesignOutput> ClassicDesign(const DesignFlags& f) {
     if (levels.empty()) levels.assign(k, 2);
     if (static_cast<int>(levels.size()) != k) {
       return absl::InvalidArgumentError(
-          absl::StrCat("--levels gives ", levels.size(), " values for ", k, " factors"));
+          absl::StrCat("--levels gives ", levels.size(), " values for ", k, " numeric factors",
+                       factors.HasCategorical()
+                           ? " (a categorical factor's levels are its --factor NAME=A,B,...)"
+                           : ""));
     }
-    design = FullFactorial(levels);
+    if (k == 0) {
+      design = Design{Eigen::MatrixXd(1, 0), {1}, {PointType::kFactorial}};
+    } else {
+      design = FullFactorial(levels);
+    }
     if (design.ok() && f.center > 0) design = AddCenterPoints(*design, f.center);
   } else if (f.type == "fractional") {
     design = FractionalFactorial(k, f.generators);
@@ -236,137 +370,176 @@ absl::StatusOr<DesignOutput> ClassicDesign(const DesignFlags& f) {
     design = LatinHypercube(f.runs == 0 ? 10 : f.runs, k, f.seed);
   }
   if (!design.ok()) return design.status();
-  const Design d = f.randomize ? Randomize(*design, f.seed) : *design;
-  const Eigen::MatrixXd actual = CodedToActual(d.coded, factors);
+  BLENDSIM_ASSIGN_OR_RETURN(const Design crossed, CrossDesign(factors, *design));
+  const Design replicated = Replicate(crossed, f.replicates);
+  const Design d = f.randomize ? Randomize(replicated, f.seed) : replicated;
   DesignOutput out;
   out.type = f.type;
-  out.named = factors;
-  out.print_actual = named;
+  SetColumns(factors, &out);
   out.has_std = out.has_type = true;
-  for (int j = 0; j < k; ++j) out.coded_names.push_back(absl::StrCat("x", j + 1));
-  out.heading = absl::StrCat(f.type, " design: ", d.num_runs(), " runs, ", k, " factors");
+  out.heading =
+      absl::StrCat(f.type, " design: ", d.num_runs(), " runs, ", factors.size(), " factors");
+  if (factors.HasCategorical()) {
+    absl::StrAppend(
+        &out.heading, " (", k, " numeric x ", crossed.num_runs() / std::max(1, design->num_runs()),
+        " level combinations of ",
+        absl::StrJoin(out.categorical, ", ",
+                      [](std::string* o, const ModelFactor& c) { absl::StrAppend(o, c.name); }),
+        ")");
+  }
   if (f.type == "ccd")
     absl::StrAppend(&out.heading, absl::StrFormat(", alpha = %.4f", CcdAlpha(k, ccd)));
+  if (f.replicates > 1) absl::StrAppend(&out.heading, ", ", f.replicates, " replicates");
   if (f.randomize) absl::StrAppend(&out.heading, ", randomised (seed ", f.seed, ")");
   for (int i = 0; i < d.num_runs(); ++i) {
-    RunRow r;
+    RunRow r = PointRow(factors, d.coded.row(i).transpose());
     r.run = i + 1;
     r.standard_order = d.standard_order[i];
     r.point_type = PointTypeName(d.point_type[i]);
-    r.actual = actual.row(i).transpose();
-    r.coded = d.coded.row(i).transpose();
     out.rows.push_back(r);
   }
-  DesignRegion region{factors, {}};
-  BLENDSIM_RETURN_IF_ERROR(BlockAndEvaluate(f, d.coded, region, &out));
+  DesignRegion region{factors.numeric, {}};
+  BLENDSIM_RETURN_IF_ERROR(BlockAndEvaluate(f, factors, d.coded, region, &out));
   return out;
 }
 
-absl::StatusOr<DesignOutput> OptimalDesignCommand(const DesignFlags& f) {
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<Factor> factors, ParseFactors(f.factors));
-  const bool named = !factors.empty();
-  if (factors.empty()) {
-    if (f.num_factors <= 0) {
-      return absl::InvalidArgumentError("give --factor COLUMN:LOW:HIGH per factor or --factors N");
+// The candidates of an optimal design as per-factor points (DesignFactors): a user's list
+// (numeric columns in actual units, a categorical factor's column naming its levels) or the
+// grid of the numeric region crossed with every level combination.
+absl::StatusOr<CandidateSet> OptimalCandidates(const DesignFlags& f, const DesignFactors& d,
+                                               const DesignRegion& region,
+                                               const CategoricalModel& model, OptimalInfo* info) {
+  if (!f.candidates.empty()) {
+    if (!f.levels.empty()) {
+      return absl::InvalidArgumentError("give --candidates FILE or --levels L, not both");
     }
-    for (int j = 0; j < f.num_factors; ++j) {
-      factors.push_back({absl::StrCat("x", j + 1), -1, 1});
+    auto in_file = [&f](const absl::Status& s) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--candidates ", f.candidates, ": ", s.message()));
+    };
+    BLENDSIM_ASSIGN_OR_RETURN(Table table, ReadCsv(f.candidates));
+    Eigen::MatrixXd actual(table.rows.size(), d.numeric.size());
+    for (size_t j = 0; j < d.numeric.size(); ++j) {
+      absl::StatusOr<Eigen::VectorXd> column = table.Numeric(d.numeric[j].name);
+      if (!column.ok()) return in_file(column.status());
+      actual.col(static_cast<Eigen::Index>(j)) = *column;
     }
+    absl::StatusOr<CandidateSet> set = FilterCandidates(region, ActualToCoded(actual, d.numeric));
+    if (!set.ok()) return in_file(set.status());
+    info->candidates = f.candidates;
+    if (!d.HasCategorical()) return set;
+    CandidateSet points{Eigen::MatrixXd(set->coded.rows(), d.size()), set->source_row,
+                        set->removed};
+    for (int j = 0; j < d.size(); ++j) {
+      const ModelFactor& factor = d.coding.factors[j];
+      if (!factor.IsCategorical()) {
+        points.coded.col(j) = set->coded.col(d.coding.numeric_index[j]);
+        continue;
+      }
+      absl::StatusOr<std::vector<std::string>> column = table.Text(factor.name);
+      if (!column.ok()) return in_file(column.status());
+      for (Eigen::Index i = 0; i < points.coded.rows(); ++i) {
+        const int row = set->source_row[i];
+        absl::StatusOr<int> level =
+            LevelIndex(factor, (*column)[row], absl::StrCat("row ", row + 1));
+        if (!level.ok()) return in_file(level.status());
+        points.coded(i, j) = *level;
+      }
+    }
+    return points;
   }
-  const int k = static_cast<int>(factors.size());
-  DesignRegion region{factors, {}};
+  int max_power = 1;
+  for (const Term& t : model.columns) {
+    for (int power : t.powers) max_power = std::max(max_power, power);
+  }
+  if (f.levels.size() > 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--levels for ", f.type, " takes one value (levels per factor), got ", f.levels.size()));
+  }
+  const int levels = f.levels.empty() ? std::max(3, max_power + 1) : f.levels[0];
+  info->candidates = absl::StrCat(levels, "-level grid");
+  if (d.coding.num_numeric == 0) {
+    return absl::InvalidArgumentError(
+        "an optimal design needs a numeric factor; categorical factors alone make a full "
+        "(general) factorial: --type full");
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(CandidateSet grid, GridCandidates(region, levels));
+  if (!d.HasCategorical()) return grid;
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd crossed, CrossWithLevels(d.coding, grid.coded));
+  const int combinations = static_cast<int>(crossed.rows() / grid.coded.rows());
+  // Candidate numbers: the grid's standard order, then per level combination.
+  const int grid_size = static_cast<int>(std::lround(std::pow(levels, d.coding.num_numeric)));
+  CandidateSet points{std::move(crossed), {}, grid.removed * combinations};
+  for (int c = 0; c < combinations; ++c) {
+    for (int row : grid.source_row) points.source_row.push_back(c * grid_size + row);
+  }
+  absl::StrAppend(&info->candidates, " x ", combinations, " level combinations");
+  return points;
+}
+
+absl::StatusOr<DesignOutput> OptimalDesignCommand(const DesignFlags& f) {
+  BLENDSIM_ASSIGN_OR_RETURN(const DesignFactors factors, ParseDesignFactors(f, f.num_factors));
+  const int k = factors.coding.num_numeric;
+  DesignRegion region{factors.numeric, {}};
   for (const std::string& text : f.constraints) {
-    BLENDSIM_ASSIGN_OR_RETURN(LinearConstraint c, ParseLinearConstraint(text, factors));
+    BLENDSIM_ASSIGN_OR_RETURN(LinearConstraint c, ParseLinearConstraint(text, factors.numeric));
     region.constraints.push_back(c);
   }
   BLENDSIM_RETURN_IF_ERROR(CheckRange("--starts", f.starts, 1, 1000));
   const std::string model_spec = DefaultModel(f);
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<Term> terms, ParseModel(model_spec, k));
+  BLENDSIM_ASSIGN_OR_RETURN(const CategoricalModel model, DesignModel(model_spec, factors.coding));
+  const int p = static_cast<int>(model.columns.size());
   OptimalInfo info;
   info.criterion = f.type == "d-optimal" ? "D" : "I";
-  CandidateSet candidates;
   const bool from_file = !f.candidates.empty();
-  if (from_file) {
-    if (!f.levels.empty()) {
-      return absl::InvalidArgumentError("give --candidates FILE or --levels L, not both");
-    }
-    BLENDSIM_ASSIGN_OR_RETURN(Table table, ReadCsv(f.candidates));
-    Eigen::MatrixXd actual(table.rows.size(), k);
-    for (int j = 0; j < k; ++j) {
-      absl::StatusOr<Eigen::VectorXd> column = table.Numeric(factors[j].name);
-      if (!column.ok()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("--candidates ", f.candidates, ": ", column.status().message()));
-      }
-      actual.col(j) = *column;
-    }
-    absl::StatusOr<CandidateSet> set = FilterCandidates(region, ActualToCoded(actual, factors));
-    if (!set.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--candidates ", f.candidates, ": ", set.status().message()));
-    }
-    candidates = *std::move(set);
-    info.candidates = f.candidates;
-  } else {
-    int max_power = 1;
-    for (const Term& t : terms) {
-      for (int power : t.powers) max_power = std::max(max_power, power);
-    }
-    if (f.levels.size() > 1) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "--levels for ", f.type, " takes one value (levels per factor), got ", f.levels.size()));
-    }
-    const int levels = f.levels.empty() ? std::max(3, max_power + 1) : f.levels[0];
-    BLENDSIM_ASSIGN_OR_RETURN(candidates, GridCandidates(region, levels));
-    info.candidates = absl::StrCat(levels, "-level grid");
-  }
+  BLENDSIM_ASSIGN_OR_RETURN(const CandidateSet candidates,
+                            OptimalCandidates(f, factors, region, model, &info));
   info.candidate_count = static_cast<int>(candidates.coded.rows());
   info.removed = candidates.removed;
   for (const LinearConstraint& c : region.constraints) info.constraints.push_back(c.text);
 
-  const Eigen::MatrixXd f_rows = ModelMatrix(terms, candidates.coded);
+  const Eigen::MatrixXd f_rows = CategoricalModelMatrix(model, candidates.coded);
   OptimalDesignOptions o;
   o.criterion = f.type == "d-optimal" ? OptimalityCriterion::kD : OptimalityCriterion::kI;
-  o.runs = f.runs == 0 ? static_cast<int>(terms.size()) + 5 : f.runs;
+  o.runs = f.runs == 0 ? p + 5 : f.runs;
   o.starts = f.starts;
   o.seed = f.seed;
   std::string region_text = absl::StrCat("the coded factor box [-1, 1]^", k);
   for (const LinearConstraint& c : region.constraints) absl::StrAppend(&region_text, ", ", c.text);
+  if (factors.HasCategorical()) absl::StrAppend(&region_text, " x every level combination");
   if (from_file) {
     // A user's list is the region (as AlgDesign's optFederov averages over its candidates).
     o.moments = PointMoments(f_rows);
     region_text = absl::StrCat("the ", candidates.coded.rows(), " candidates of ", f.candidates);
   } else {
-    BLENDSIM_ASSIGN_OR_RETURN(o.moments, RegionMoments(terms, region));
+    BLENDSIM_ASSIGN_OR_RETURN(o.moments, CategoricalRegionMoments(model, region));
   }
   BLENDSIM_ASSIGN_OR_RETURN(OptimalDesign design, SelectOptimalDesign(f_rows, o));
   info.log_det = design.log_det;
   info.best_start = design.best_start + 1;
 
-  Eigen::MatrixXd coded(o.runs, k);
-  for (int i = 0; i < o.runs; ++i) coded.row(i) = candidates.coded.row(design.candidate[i]);
-  Eigen::MatrixXd run_order = coded;
+  Eigen::MatrixXd points(o.runs, factors.size());
+  for (int i = 0; i < o.runs; ++i) points.row(i) = candidates.coded.row(design.candidate[i]);
+  Eigen::MatrixXd run_order = points;
   std::vector<int> order(o.runs);
   for (int i = 0; i < o.runs; ++i) order[i] = i;
   if (f.randomize) {
     Design shuffled;
-    shuffled.coded = coded;
+    shuffled.coded = points;
     shuffled.standard_order = order;
     shuffled.point_type.assign(o.runs, PointType::kSample);
     shuffled = Randomize(std::move(shuffled), f.seed);
     order = shuffled.standard_order;
     run_order = shuffled.coded;
   }
-  const Eigen::MatrixXd actual = CodedToActual(run_order, factors);
   DesignOutput out;
   out.type = f.type;
-  out.named = factors;
-  out.print_actual = named;
+  SetColumns(factors, &out);
   out.has_candidate = true;
-  for (int j = 0; j < k; ++j) out.coded_names.push_back(absl::StrCat("x", j + 1));
-  out.heading = absl::StrCat(f.type, " design: ", o.runs, " runs, ", k, " factors, model ",
-                             model_spec, " (", terms.size(), " terms), modified Fedorov exchange, ",
-                             o.starts, " starts (seed ", f.seed, ")");
+  out.heading = absl::StrCat(
+      f.type, " design: ", o.runs, " runs, ", factors.size(), " factors, model ", model_spec, " (",
+      p, factors.HasCategorical() ? " columns, effect-coded" : " terms",
+      "), modified Fedorov exchange, ", o.starts, " starts (seed ", f.seed, ")");
   if (f.randomize) absl::StrAppend(&out.heading, ", randomised");
   out.notes.push_back(absl::StrCat(
       "candidates: ", info.candidate_count, " from ", info.candidates,
@@ -382,28 +555,24 @@ absl::StatusOr<DesignOutput> OptimalDesignCommand(const DesignFlags& f) {
                   : (region.constraints.empty() ? " (exact moments)" : " (midpoint quadrature)")));
   }
   for (int i = 0; i < o.runs; ++i) {
-    RunRow r;
+    RunRow r = PointRow(factors, run_order.row(i).transpose());
     r.run = i + 1;
     r.candidate = candidates.source_row[design.candidate[order[i]]] + 1;
-    r.actual = actual.row(i).transpose();
-    r.coded = run_order.row(i).transpose();
     out.rows.push_back(r);
   }
   out.optimal = info;
-  BLENDSIM_RETURN_IF_ERROR(BlockAndEvaluate(f, run_order, region, &out));
+  BLENDSIM_RETURN_IF_ERROR(BlockAndEvaluate(f, factors, run_order, region, &out));
   if (out.evaluation) {
     if (from_file) {
       // Averages over the user's candidates, as the search did.
-      std::vector<std::string> names;
-      for (const Term& t : terms) names.push_back(TermName(t));
-      BLENDSIM_ASSIGN_OR_RETURN(out.evaluation->evaluation,
-                                EvaluateModelMatrix(ModelMatrix(terms, run_order), names, true,
-                                                    f_rows, f_rows, o.moments, EvaluationFlags(f)));
+      BLENDSIM_ASSIGN_OR_RETURN(
+          out.evaluation->evaluation,
+          EvaluateModelMatrix(CategoricalModelMatrix(model, run_order), model.column_names, true,
+                              f_rows, f_rows, o.moments, EvaluationFlags(f)));
       out.evaluation->region = region_text;
     }
     absl::StatusOr<ApproximateDesign> approx = ApproximateDOptimum(f_rows, 2000, 1e-3);
-    if (approx.ok() && approx->max_variance <= terms.size() * (1 + 1e-3)) {
-      const double p = static_cast<double>(terms.size());
+    if (approx.ok() && approx->max_variance <= p * (1 + 1e-3)) {
       const double ln_m = out.evaluation->evaluation.log_det - p * std::log(o.runs);
       out.evaluation->relative_d_efficiency = std::exp((ln_m - approx->log_det) / p);
     }
@@ -589,6 +758,7 @@ void PrintText(const DesignOutput& out) {
   if (out.print_actual) {
     for (const Factor& fa : out.named) header.push_back(fa.name);
   }
+  for (const ModelFactor& c : out.categorical) header.push_back(c.name);
   header.insert(header.end(), out.coded_names.begin(), out.coded_names.end());
   TextTable t(header);
   for (const RunRow& r : out.rows) {
@@ -598,6 +768,7 @@ void PrintText(const DesignOutput& out) {
         row.push_back(absl::StrFormat("%.4g", r.actual(j)));
       }
     }
+    row.insert(row.end(), r.levels.begin(), r.levels.end());
     for (Eigen::Index j = 0; j < r.coded.size(); ++j) row.push_back(Fixed(r.coded(j), 4));
     t.Add(row);
   }
@@ -611,12 +782,14 @@ void PrintText(const DesignOutput& out) {
 void PrintCsv(const DesignOutput& out) {
   std::vector<std::string> header = IdHeader(out);
   for (const Factor& fa : out.named) header.push_back(fa.name);
+  for (const ModelFactor& c : out.categorical) header.push_back(c.name);
   std::cout << absl::StrJoin(header, ",") << "\n";
   for (const RunRow& r : out.rows) {
     std::vector<std::string> row = IdCells(out, r);
     for (Eigen::Index j = 0; j < r.actual.size(); ++j) {
       row.push_back(absl::StrFormat("%.6g", r.actual(j)));
     }
+    row.insert(row.end(), r.levels.begin(), r.levels.end());
     std::cout << absl::StrJoin(row, ",") << "\n";
   }
 }
@@ -633,6 +806,9 @@ void PrintJson(const DesignOutput& out) {
         .Key("high")
         .Number(fa.high)
         .EndObject();
+  }
+  for (const ModelFactor& c : out.categorical) {
+    j.BeginObject().Key("name").String(c.name).Key("levels").Strings(c.levels).EndObject();
   }
   j.EndArray();
   if (!out.model.empty()) j.Key("model").String(out.model);
@@ -682,7 +858,9 @@ void PrintJson(const DesignOutput& out) {
     if (out.has_type) j.Key("point_type").String(r.point_type);
     if (out.has_blend) j.Key("blend").Int(r.blend);
     if (out.blocking) j.Key("block").Int(r.block);
-    j.Key("coded").Numbers(r.coded).Key("actual").Numbers(r.actual).EndObject();
+    j.Key("coded").Numbers(r.coded).Key("actual").Numbers(r.actual);
+    if (!out.categorical.empty()) j.Key("levels").Strings(r.levels);
+    j.EndObject();
   }
   j.EndArray();
   if (out.evaluation) {
@@ -725,6 +903,11 @@ absl::Status RunDesign(const DesignFlags& f) {
     return absl::InvalidArgumentError(
         "--component and --process apply to --type simplex-lattice, simplex-centroid and "
         "extreme-vertices");
+  }
+  if (f.replicates != 1 && (IsOptimal(f.type) || IsMixture(f.type))) {
+    return absl::InvalidArgumentError(
+        "--replicates applies to --type bbd, ccd, full, fractional and lhs (an optimal design "
+        "repeats candidates itself; give --runs)");
   }
   if ((f.edge_centroids || f.face_centroids) && f.type != "extreme-vertices") {
     return absl::InvalidArgumentError(
@@ -772,7 +955,10 @@ void AddDesignCommand(CLI::App* qbd, int* exit_code) {
   auto f = std::make_shared<DesignFlags>();
   CLI::App* cmd = qbd->add_subcommand("design", "generate a design (coded and actual units)");
   cmd->add_option("--type", f->type, absl::StrCat(kTypes, " (default bbd)"));
-  cmd->add_option("--factor", f->factors, "NAME:LOW:HIGH, once per factor");
+  cmd->add_option("--factor", f->factors,
+                  "NAME:LOW:HIGH, or NAME=LEVEL1,LEVEL2,... for a categorical factor (crossed "
+                  "with the numeric design; optimal designs choose from the crossed candidates), "
+                  "once per factor");
   cmd->add_option("--factors", f->num_factors,
                   "number of factors (coded units only) or of mixture components");
   cmd->add_option("--center", f->center,
@@ -788,6 +974,9 @@ void AddDesignCommand(CLI::App* qbd, int* exit_code) {
       ->delimiter(',');
   cmd->add_option("--runs", f->runs,
                   "runs for lhs (default 10) and d-/i-optimal (default terms + 5)");
+  cmd->add_option("--replicates", f->replicates,
+                  "copies of the whole design for bbd, ccd, full, fractional and lhs, 1..100 "
+                  "(default 1)");
   cmd->add_option("--seed", f->seed, "seed for --randomize, lhs and the optimal search");
   cmd->add_flag("--randomize", f->randomize, "randomise the run order (seeded)");
   cmd->add_flag("--json", f->json, "print JSON");

@@ -42,7 +42,8 @@ struct FitFlags {
   std::string model = "quadratic";
   FitChoice choice;
   std::vector<std::string> predict;
-  std::string axes = "1,2";
+  std::string block;  // blocked fits' figures: this block (empty: the average block)
+  std::string axes;   // empty: 1,2 (with categorical factors the first two numeric ones)
   std::string at;
   int digits = 4;
   bool json = false;
@@ -150,12 +151,14 @@ void JsonStepwise(Json& j, const StepwiseResult& r) {
 }
 
 // The contour of one response at the slice with its specification limits (on the original
-// scale only: a transformed fit has none drawn) and the design space they give.
+// scale only: a transformed fit has none drawn) and the design space they give; `level` names
+// the categorical levels of a per-level fit ("blender = B"; empty for a numeric study).
 absl::StatusOr<plot::FigureContents> FitContour(const Study& study, const Eigen::MatrixXd& coded,
                                                 const ResponseSpec& r,
                                                 const ResponseSurfaceFit& fit,
                                                 const ResponseTransform& transform,
-                                                const SliceGrid& grid, const std::string& path) {
+                                                const SliceGrid& grid, const std::string& level,
+                                                const std::string& path) {
   PlaneResponse response;
   response.fit = &fit;
   response.label =
@@ -165,24 +168,80 @@ absl::StatusOr<plot::FigureContents> FitContour(const Study& study, const Eigen:
     response.upper = r.spec_upper;
   }
   PlaneFigure figure;
-  figure.title = absl::StrCat(response.label, SliceLabel(study, grid));
+  figure.title = absl::StrCat(response.label, level.empty() ? "" : " (" + level + ")",
+                              SliceLabel(study, grid));
   figure.limit_kind = "specification limits";
   return DrawContour(study, coded, response, grid, figure, path);
+}
+
+// What one set of a response's figures draws: the study's fit, or with categorical factors
+// the fit at one level combination over the numeric factors (LevelSlice), its levels in the
+// titles and, where several are drawn, in the file names (FILE-B.png, COLUMN-B-contour.png).
+struct FigureModel {
+  const Study* study = nullptr;
+  const Eigen::MatrixXd* coded = nullptr;
+  const ResponseSurfaceFit* fit = nullptr;
+  SliceGrid grid = {};
+  std::string level = {};   // "blender = B"
+  std::string suffix = {};  // "-B"
+};
+
+absl::StatusOr<std::vector<FigureModel>> FigureModels(const FitFlags& f, const Study& study,
+                                                      const Eigen::MatrixXd& coded,
+                                                      const ResponseSurfaceFit& fit,
+                                                      const std::vector<LevelSlice>& slices) {
+  if (!HasCategorical(study)) {
+    BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid,
+                              MakeGrid(study, f.axes.empty() ? "1,2" : f.axes, f.at, 2));
+    return std::vector<FigureModel>{{&study, &coded, &fit, std::move(grid)}};
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(const LevelPlotChoice choice, ChooseLevelPlot(study, f.axes, f.at));
+  std::vector<FigureModel> models;
+  for (const LevelSlice& s : slices) {
+    if (!LevelChosen(study, choice, s)) continue;
+    if (s.study.factors.size() < 2) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--plot and --plot-dir draw a plane of two numeric factors; the study has ",
+                       s.study.factors.size(),
+                       " numeric (the categorical factors are drawn one level at a time)"));
+    }
+    BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(s.study, choice.axes, choice.at, 2));
+    std::string suffix;
+    size_t c = 0;
+    for (size_t j = 0; j < study.factors.size(); ++j) {
+      if (!study.factor_levels[j].empty()) {
+        absl::StrAppend(&suffix, "-", study.factor_levels[j][s.levels[c++]]);
+      }
+    }
+    models.push_back({&s.study, &s.coded, &s.fits[0], std::move(grid), s.text, suffix});
+  }
+  return models;
+}
+
+// FILE.png -> FILE-B.png.
+std::string WithSuffix(const std::string& path, const std::string& suffix) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
 }
 
 absl::Status WriteFitFigures(const FitFlags& f, const Study& study, const Eigen::MatrixXd& coded,
                              const std::vector<ResponseSpec>& responses,
                              const std::vector<ResponseSurfaceFit>& fits,
                              const std::vector<ResponseTransform>& transforms,
-                             const std::vector<std::optional<BoxCoxResult>>& box_cox) {
+                             const std::vector<std::optional<BoxCoxResult>>& box_cox,
+                             const std::vector<std::vector<LevelSlice>>& slices) {
   if (f.plot.empty() && f.plot_dir.empty()) return absl::OkStatus();
-  BLENDSIM_ASSIGN_OR_RETURN(SliceGrid grid, MakeGrid(study, f.axes, f.at, 2));
   std::vector<plot::FigureContents> figures;
   if (!f.plot.empty()) {
-    BLENDSIM_ASSIGN_OR_RETURN(
-        plot::FigureContents c,
-        FitContour(study, coded, responses[0], fits[0], transforms[0], grid, f.plot));
-    figures.push_back(std::move(c));
+    BLENDSIM_ASSIGN_OR_RETURN(const std::vector<FigureModel> models,
+                              FigureModels(f, study, coded, fits[0], slices[0]));
+    for (const FigureModel& m : models) {
+      BLENDSIM_ASSIGN_OR_RETURN(
+          plot::FigureContents c,
+          FitContour(*m.study, *m.coded, responses[0], *m.fit, transforms[0], m.grid, m.level,
+                     models.size() > 1 ? WithSuffix(f.plot, m.suffix) : f.plot));
+      figures.push_back(std::move(c));
+    }
   }
   if (!f.plot_dir.empty()) {
     for (size_t i = 0; i < fits.size(); ++i) {
@@ -190,16 +249,22 @@ absl::Status WriteFitFigures(const FitFlags& f, const Study& study, const Eigen:
       BLENDSIM_RETURN_IF_ERROR(
           cli::WriteDiagnosticPlots(base, responses[i].column, false, Diagnose(fits[i].ols),
                                     box_cox[i] ? &*box_cox[i] : nullptr, f.json));
-      BLENDSIM_ASSIGN_OR_RETURN(plot::FigureContents c,
-                                FitContour(study, coded, responses[i], fits[i], transforms[i], grid,
-                                           base + "-contour.png"));
-      figures.push_back(std::move(c));
-      BLENDSIM_ASSIGN_OR_RETURN(
-          std::vector<plot::FigureContents> model,
-          DrawModelPlots(study, responses[i], fits[i], grid,
-                         transforms[i].IsNone() ? "" : TransformName(transforms[i]) + " of ",
-                         base));
-      for (plot::FigureContents& m : model) figures.push_back(std::move(m));
+      BLENDSIM_ASSIGN_OR_RETURN(const std::vector<FigureModel> models,
+                                FigureModels(f, study, coded, fits[i], slices[i]));
+      for (const FigureModel& m : models) {
+        BLENDSIM_ASSIGN_OR_RETURN(
+            plot::FigureContents c,
+            FitContour(*m.study, *m.coded, responses[i], *m.fit, transforms[i], m.grid, m.level,
+                       base + m.suffix + "-contour.png"));
+        figures.push_back(std::move(c));
+        const std::string prefix =
+            absl::StrCat(m.level.empty() ? "" : m.level + ": ",
+                         transforms[i].IsNone() ? "" : TransformName(transforms[i]) + " of ");
+        BLENDSIM_ASSIGN_OR_RETURN(
+            std::vector<plot::FigureContents> model,
+            DrawModelPlots(*m.study, responses[i], *m.fit, m.grid, prefix, base + m.suffix));
+        for (plot::FigureContents& p : model) figures.push_back(std::move(p));
+      }
     }
   }
   if (!f.json) {
@@ -235,8 +300,13 @@ absl::Status RunOtherFit(const FitFlags& f, const Study& study,
                            .diagnostic_plots = f.diagnostic_plots,
                            .plot = f.plot,
                            .plot_dir = f.plot_dir,
-                           .axes = f.axes,
-                           .at = f.at};
+                           .axes = f.axes.empty() ? "1,2" : f.axes,
+                           .at = f.at,
+                           .block = f.block};
+  if (!f.block.empty() && study.block_column.empty()) {
+    return absl::InvalidArgumentError(
+        "--block draws a blocked fit's block; this is a mixture fit, which has no blocks");
+  }
   return study.components.empty() ? RunBlockedFit(study, responses, o)
                                   : RunMixtureFit(study, responses, o);
 }
@@ -264,18 +334,12 @@ absl::Status RunFit(const FitFlags& f) {
   if (!study.components.empty() || !study.block_column.empty()) {
     return RunOtherFit(f, study, responses);
   }
-  const bool categorical = HasCategorical(study);
-  if (categorical) {
-    const std::pair<bool, const char*> unsupported[] = {
-        {f.summary, "--summary (the fit summary compares full polynomial orders)"},
-        {!f.plot.empty(), "--plot (draw one level with `qbd space --fix FACTOR=LEVEL --plot`)"},
-        {!f.plot_dir.empty(),
-         "--plot-dir (draw one level with `qbd space --fix FACTOR=LEVEL "
-         "--plot`)"}};
-    for (const auto& [given, flag] : unsupported) {
-      if (given) return RefuseCategorical(study, flag);
-    }
+  if (!f.block.empty()) {
+    return absl::InvalidArgumentError(
+        "--block draws a blocked fit's block; the study has no blocks (give blocks.column or "
+        "--block-column)");
   }
+  const bool categorical = HasCategorical(study);
   BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyFitCoordinates(study));
   std::vector<Eigen::VectorXd> points;
   for (const std::string& p : f.predict) {
@@ -356,8 +420,13 @@ absl::Status RunFit(const FitFlags& f) {
     fits.push_back(std::move(fit));
     if (f.summary) {
       BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd y, study.data.Numeric(r.column));
-      BLENDSIM_ASSIGN_OR_RETURN(FitSummary s, SummarizeFit(coded, y));
-      summaries.push_back(std::move(s));
+      absl::StatusOr<FitSummary> s = SummarizeFit(coded, y);
+      if (categorical) {
+        BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+        s = SummarizeCategoricalFit(coded, y, coding);
+      }
+      if (!s.ok()) return s.status();
+      summaries.push_back(*std::move(s));
     }
   }
   Json j;
@@ -459,7 +528,7 @@ absl::Status RunFit(const FitFlags& f) {
           box_cox[i] ? &*box_cox[i] : nullptr, f.json));
     }
   }
-  return WriteFitFigures(f, study, coded, responses, fits, transforms, box_cox);
+  return WriteFitFigures(f, study, coded, responses, fits, transforms, box_cox, slices);
 }
 
 }  // namespace
@@ -486,7 +555,12 @@ void AddFitCommand(CLI::App* qbd, int* exit_code) {
                   "predict at v1,v2,... or NAME=VALUE,... (actual units; a categorical factor's "
                   "level by name); repeatable");
   cmd->add_option("--digits", f->digits, "decimals for estimates and sums of squares");
-  cmd->add_option("--axes", f->axes, "factors of the contour plot, e.g. 1,2");
+  cmd->add_option("--block", f->block,
+                  "blocked fits: draw the figures of this block (its name in the block column; "
+                  "default the average block, block effects 0)");
+  cmd->add_option("--axes", f->axes,
+                  "factors of the contour plot, e.g. 1,2 (default; with categorical factors the "
+                  "first two numeric ones, drawn per level)");
   cmd->add_option("--at", f->at, "values of all factors for the plot slice (actual units)");
   cmd->add_option("--physical", f->physical,
                   "COLUMN:LOW:HIGH physical range of a response (a side may be empty); "

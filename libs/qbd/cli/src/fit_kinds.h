@@ -30,6 +30,8 @@ struct FitOutputOptions {
   std::string plot_dir;               // --plot-dir DIR: every response's figures; empty = none
   std::string axes;                   // --axes: factors (blocked) or components (mixture)
   std::string at;                     // --at: the slice, actual units
+  std::string block;                  // --block NAME: the blocked fit's figures of that block;
+                                      // empty = the average block
 };
 
 // Prints each response's result, in text (a blank line between) or as {"fits": [...]}, then

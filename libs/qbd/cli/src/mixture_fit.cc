@@ -217,14 +217,17 @@ absl::StatusOr<Eigen::VectorXd> PredictionPoint(const Study& study, const Mixtur
 }
 
 // The fit in actual component fractions (ActualComponentEquation), terms named by the
-// components: "-30.8 api + 160 api*filler".
+// components: "-30.8 api + 160 api*filler"; with total > 0 in amounts a_i = total x_i (the
+// study's original units). `powers` (when given) receives each row's term.
 std::vector<CoefficientRow> ActualEquationRows(const Study& study, const PseudoComponents& pc,
-                                               const MixtureFit& fit) {
+                                               const MixtureFit& fit, double total = 1,
+                                               std::vector<Term>* powers = nullptr) {
   const int q = fit.num_components;
   Eigen::VectorXd b(fit.coefficients.size());
   for (size_t t = 0; t < fit.coefficients.size(); ++t) b(t) = fit.coefficients[t].estimate;
   std::vector<CoefficientRow> rows;
-  for (const MixtureMonomial& m : ActualComponentEquation(fit.terms, b, q, pc)) {
+  for (const MixtureMonomial& m : ActualComponentEquation(fit.terms, b, q, pc, total)) {
+    if (powers != nullptr) powers->push_back(m.term);
     std::vector<std::string> names;
     for (size_t j = 0; j < m.term.powers.size(); ++j) {
       if (m.term.powers[j] == 0) continue;
@@ -278,6 +281,28 @@ void PrintMixtureFit(const Study& study, const ResponseSpec& response, const Mix
               << response.column << " = "
               << EquationText(ActualEquationRows(study, d.pc, fit), o.digits) << "\n";
   }
+  if (study.mixture_total > 0) {
+    // A degree-m coefficient is divided by total^m: m log10(total) more decimals keep its
+    // significant digits.
+    int degree = 1;
+    for (const Term& t : fit.terms) {
+      int order = 0;
+      for (int i = 0; i < q; ++i) order += t.powers[i];
+      degree = std::max(degree, order);
+    }
+    const int extra = study.mixture_total > 1
+                          ? degree * static_cast<int>(std::ceil(std::log10(study.mixture_total)))
+                          : 0;
+    std::cout << "\nEquation in original units (amounts a_i = "
+              << absl::StrFormat("%g", study.mixture_total)
+              << " x_i, the study's total; a degree-m coefficient divided by "
+              << absl::StrFormat("%g", study.mixture_total) << "^m"
+              << (study.factors.empty() ? "" : "; process factors coded") << "):\n  "
+              << response.column << " = "
+              << EquationText(ActualEquationRows(study, d.pc, fit, study.mixture_total),
+                              std::min(o.digits + extra, 15))
+              << "\n";
+  }
   std::cout << "\nANOVA (Linear Mixture: b_1 = ... = b_q given the other terms; other terms "
                "Type III)\n";
   PrintAnova(std::cout, fit.anova, o.digits);
@@ -309,6 +334,18 @@ void JsonMixtureFit(Json& j, const Study& study, const ResponseSpec& response, c
         .EndObject();
   }
   j.EndArray();
+  if (study.mixture_total > 0) {
+    std::vector<Term> powers;
+    const std::vector<CoefficientRow> rows =
+        ActualEquationRows(study, d.pc, fit, study.mixture_total, &powers);
+    j.Key("total").Number(study.mixture_total).Key("original_units_equation").BeginArray();
+    for (size_t t = 0; t < rows.size(); ++t) {
+      j.BeginObject().Key("term").String(rows[t].term).Key("powers").BeginArray();
+      for (int p : powers[t].powers) j.Int(p);
+      j.EndArray().Key("coefficient").Number(rows[t].estimate).EndObject();
+    }
+    j.EndArray();
+  }
   JsonFitResultTail(j, m, RunLabels(study.data), o.predict);
 }
 

@@ -42,13 +42,49 @@ absl::Status RunPar(const ParFlags& f) {
     return absl::InvalidArgumentError(
         "no responses: give --response COLUMN:MODEL:LOWER:UPPER or a --study file");
   }
-  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyCoded(study));
-  std::vector<ResponseSurfaceFit> fits;
-  fits.reserve(study.responses.size());
+  BLENDSIM_ASSIGN_OR_RETURN(Eigen::MatrixXd coded, StudyFitCoordinates(study));
+  std::vector<FittedResponse> fitted;
   for (const ResponseSpec& r : study.responses) {
-    BLENDSIM_ASSIGN_OR_RETURN(FittedResponse fitted, FitOne(study, coded, r, f.choice));
-    fits.push_back(std::move(fitted.fit));
+    BLENDSIM_ASSIGN_OR_RETURN(FittedResponse one, FitOne(study, coded, r, f.choice));
+    fitted.push_back(std::move(one));
   }
+  // With categorical factors the ranges are those of the numeric factors at one level
+  // combination (the per-level fits), which --fix or --at must name.
+  std::string at = f.at;
+  std::string level;
+  if (HasCategorical(study)) {
+    BLENDSIM_ASSIGN_OR_RETURN(const LevelPlotChoice choice, ChooseLevelPlot(study, "", f.at));
+    BLENDSIM_ASSIGN_OR_RETURN(std::vector<LevelSlice> slices,
+                              LevelSlices(study, fitted, choice.only));
+    if (slices.size() != 1) {
+      std::vector<std::string> open;
+      for (size_t j = 0; j < study.factors.size(); ++j) {
+        if (study.factor_levels[j].empty() || study.constraints[j].level || choice.only[j]) {
+          continue;
+        }
+        open.push_back(absl::StrCat("factors[", j, "] (", study.factors[j].name,
+                                    ") is categorical (levels ",
+                                    absl::StrJoin(study.factor_levels[j], ", "), ")"));
+      }
+      return absl::InvalidArgumentError(absl::StrCat(
+          absl::StrJoin(open, "; "),
+          ": proven acceptable ranges are ranges of numeric factors at one level; give "
+          "--fix FACTOR=LEVEL or --at FACTOR=LEVEL,..."));
+    }
+    if (slices[0].study.factors.empty()) {
+      return absl::InvalidArgumentError(
+          "factors: every factor is categorical; proven acceptable ranges need a numeric factor");
+    }
+    level = slices[0].text;
+    at = f.at.empty() ? "" : choice.at;
+    study = slices[0].study;
+    coded = slices[0].coded;
+    fitted.clear();
+    for (ResponseSurfaceFit& fit : slices[0].fits) fitted.push_back({std::move(fit), std::nullopt});
+  }
+  std::vector<ResponseSurfaceFit> fits;
+  fits.reserve(fitted.size());
+  for (FittedResponse& r : fitted) fits.push_back(std::move(r.fit));
   std::vector<ResponseLimit> limits;
   for (size_t i = 0; i < fits.size(); ++i) {
     const ResponseSpec& r = study.responses[i];
@@ -82,12 +118,12 @@ absl::Status RunPar(const ParFlags& f) {
   o.candidates_per_axis = f.candidates;
   o.tolerance = f.tolerance;
   SearchBox(study, &o.lower, &o.upper);
-  const bool robust = f.at.empty();
+  const bool robust = at.empty();
   absl::StatusOr<ProvenRanges> par;
   if (robust) {
     par = RobustSetPoint(limits, o);
   } else {
-    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x0, ActualPointToCoded(f.at, study.factors, "--at"));
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd x0, ActualPointToCoded(at, study.factors, "--at"));
     par = ProvenAcceptableRanges(limits, x0, o);
   }
   if (!par.ok()) return par.status();
@@ -103,7 +139,9 @@ absl::Status RunPar(const ParFlags& f) {
   const std::string constraints = ConstraintText(study);
   if (f.json) {
     Json j;
-    j.BeginObject().Key("robust_set_point").Bool(robust).Key("factors").BeginArray();
+    j.BeginObject().Key("robust_set_point").Bool(robust);
+    if (!level.empty()) j.Key("levels").String(level);
+    j.Key("factors").BeginArray();
     for (int i = 0; i < k; ++i) {
       j.BeginObject().Key("factor").String(study.factors[i].name).Key("set_point").Number(set[i]);
       j.Key("par_low").Number(low[i]).Key("par_high").Number(high[i]);
@@ -154,6 +192,7 @@ absl::Status RunPar(const ParFlags& f) {
                     : absl::StrCat("; Monte Carlo, ", mc.draws, " draws (seed ", mc.seed, ")"))
             << "; box checked on " << o.points_per_axis
             << " points per factor, corners included)\n";
+  if (!level.empty()) std::cout << "at " << level << " (the level's fit)\n";
   for (const ResponseLimit& l : limits) {
     std::cout << absl::StrFormat("  %s in [%g, %g]\n", l.name, l.lower, l.upper);
   }
@@ -185,8 +224,9 @@ void AddParCommand(CLI::App* qbd, int* exit_code) {
   AddConstraintFlags(cmd, &f->study);
   AddFitChoice(cmd, &f->choice);
   cmd->add_option("--at", f->at,
-                  "set point NAME=VALUE,... or v1,v2,... (actual units); default: find the "
-                  "robust set point");
+                  "set point NAME=VALUE,... or v1,v2,... (actual units; a categorical factor's "
+                  "level by name, which with --fix FACTOR=LEVEL chooses the level's fit); "
+                  "default: find the robust set point");
   cmd->add_option("--draws", f->draws, "Monte Carlo draws per point (default 10000)");
   cmd->add_option("--seed", f->seed, "Monte Carlo seed");
   cmd->add_option("--coefficients", f->coefficients, "coefficient draws: t | normal | none")

@@ -283,38 +283,9 @@ absl::Status RunSpace(const SpaceFlags& f) {
     return absl::OkStatus();
   }
   // Categorical factors: one map per level combination (the --fix or --at level only).
-  std::vector<std::optional<int>> only(study.factors.size());
-  std::string at;
-  if (!f.at.empty()) {
-    std::vector<bool> named;
-    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd point,
-                              ActualPointToPoint(f.at, study, "--at", &named));
-    for (size_t j = 0; j < study.factors.size(); ++j) {
-      if (named[j] && !study.factor_levels[j].empty()) only[j] = static_cast<int>(point(j));
-    }
-    at = NumericPointText(study, point, named);
-  }
-  // The axes are factor numbers x1..xk; the slices number the numeric factors alone.
-  std::vector<int> numeric_number(study.factors.size(), 0);
-  std::vector<int> numeric_factors;
-  for (size_t j = 0; j < study.factors.size(); ++j) {
-    if (!study.factor_levels[j].empty()) continue;
-    numeric_factors.push_back(static_cast<int>(j));
-    numeric_number[j] = static_cast<int>(numeric_factors.size());
-  }
-  std::string axes = "1,2";
-  if (!f.axes.empty()) {
-    BLENDSIM_ASSIGN_OR_RETURN(auto ax, ParseAxes(f.axes, static_cast<int>(study.factors.size())));
-    for (int a : {ax.first, ax.second}) {
-      if (!study.factor_levels[a].empty()) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "--axes: x", a + 1, " (", study.factors[a].name,
-            ") is categorical: it cannot be an axis of the map (a map is drawn per level)"));
-      }
-    }
-    axes = absl::StrCat(numeric_number[ax.first], ",", numeric_number[ax.second]);
-  }
-  BLENDSIM_ASSIGN_OR_RETURN(std::vector<LevelSlice> slices, LevelSlices(study, fitted, only));
+  BLENDSIM_ASSIGN_OR_RETURN(const LevelPlotChoice choice, ChooseLevelPlot(study, f.axes, f.at));
+  BLENDSIM_ASSIGN_OR_RETURN(std::vector<LevelSlice> slices,
+                            LevelSlices(study, fitted, choice.only));
   if (!f.plot.empty() && slices.size() > 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("--plot draws one level combination; the study maps ", slices.size(),
@@ -324,8 +295,8 @@ absl::Status RunSpace(const SpaceFlags& f) {
   if (f.json) j.BeginObject().Key("maps").BeginArray();
   for (size_t s = 0; s < slices.size(); ++s) {
     if (!f.json && s > 0) std::cout << "\n";
-    BLENDSIM_RETURN_IF_ERROR(MapSlice(f, slices[s].study, slices[s].coded, slices[s].fits, axes, at,
-                                      slices[s].text, &j));
+    BLENDSIM_RETURN_IF_ERROR(MapSlice(f, slices[s].study, slices[s].coded, slices[s].fits,
+                                      choice.axes, choice.at, slices[s].text, &j));
   }
   if (f.json) std::cout << j.EndArray().EndObject().str() << "\n";
   return absl::OkStatus();

@@ -356,6 +356,11 @@ absl::Status ReadStudyYaml(const std::string& path, std::string* data_path, Stud
       study->components.push_back(component);
     }
   }
+  BLENDSIM_RETURN_IF_ERROR(ReadNumber(root, "total", "study", &study->mixture_total));
+  if (root["total"] && !root["components"]) {
+    return absl::InvalidArgumentError(
+        "total: the mixture total applies to a mixture study; give components");
+  }
   if (const YAML::Node blocks = root["blocks"]) {
     BLENDSIM_RETURN_IF_ERROR(CheckKeys(blocks, "blocks", StudyFieldNames("blocks")));
     if (!blocks["column"]) return absl::InvalidArgumentError("blocks.column is missing");
@@ -694,6 +699,47 @@ void PrintDeprecations(const Study& study) {
   for (const std::string& d : study.deprecations) std::cerr << "WARNING: " << d << "\n";
 }
 
+absl::StatusOr<LevelPlotChoice> ChooseLevelPlot(const Study& study, const std::string& axes,
+                                                const std::string& at) {
+  LevelPlotChoice choice;
+  choice.only.resize(study.factors.size());
+  if (!at.empty()) {
+    std::vector<bool> named;
+    BLENDSIM_ASSIGN_OR_RETURN(Eigen::VectorXd point, ActualPointToPoint(at, study, "--at", &named));
+    for (size_t j = 0; j < study.factors.size(); ++j) {
+      if (named[j] && !study.factor_levels[j].empty()) choice.only[j] = static_cast<int>(point(j));
+    }
+    choice.at = NumericPointText(study, point, named);
+  }
+  std::vector<int> numeric_number(study.factors.size(), 0);
+  int numeric = 0;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (study.factor_levels[j].empty()) numeric_number[j] = ++numeric;
+  }
+  if (!axes.empty()) {
+    BLENDSIM_ASSIGN_OR_RETURN(auto ax, ParseAxes(axes, static_cast<int>(study.factors.size())));
+    for (int a : {ax.first, ax.second}) {
+      if (!study.factor_levels[a].empty()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--axes: x", a + 1, " (", study.factors[a].name,
+            ") is categorical: it cannot be an axis of the map (a map is drawn per level)"));
+      }
+    }
+    choice.axes = absl::StrCat(numeric_number[ax.first], ",", numeric_number[ax.second]);
+  }
+  return choice;
+}
+
+bool LevelChosen(const Study& study, const LevelPlotChoice& choice, const LevelSlice& slice) {
+  size_t c = 0;
+  for (size_t j = 0; j < study.factors.size(); ++j) {
+    if (study.factor_levels[j].empty()) continue;
+    if (choice.only[j] && *choice.only[j] != slice.levels[c]) return false;
+    ++c;
+  }
+  return true;
+}
+
 absl::Status RefuseCategorical(const Study& study, const std::string& what) {
   for (size_t j = 0; j < study.factors.size(); ++j) {
     if (study.factor_levels[j].empty()) continue;
@@ -809,26 +855,10 @@ absl::StatusOr<FittedResponse> FitOne(const Study& study, const Eigen::MatrixXd&
   auto with_column = [&](const absl::Status& s) {
     return absl::Status(s.code(), absl::StrCat("response ", response.column, ": ", s.message()));
   };
-  if (HasCategorical(study)) {
-    const char* selection = !choice.stepwise.empty() ? "--stepwise"
-                            : choice.eliminate > 0   ? "--eliminate"
-                                                     : nullptr;
-    if (selection != nullptr) {
-      return RefuseCategorical(study,
-                               absl::StrCat(selection,
-                                            " (stepwise selection tests one column per term; give "
-                                            "the model with --model)"));
-    }
-    BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
-    auto model = ExpandModel(coding, *terms);
-    if (!model.ok()) return with_column(model.status());
-    auto fit = FitCategorical(*model, coded, y, FitOptions{choice.confidence});
-    if (!fit.ok()) return with_column(fit.status());
-    return FittedResponse{std::move(*fit), std::nullopt, std::move(*model)};
-  }
   StepwiseOptions o;
   o.fit = FitOptions{choice.confidence};
   o.hierarchical = !choice.no_hierarchy;
+  const bool select = !choice.stepwise.empty() || choice.eliminate > 0;
   if (!choice.stepwise.empty()) {
     auto d = ParseStepwiseDirection(choice.stepwise);
     if (!d.ok()) return d.status();
@@ -841,7 +871,25 @@ absl::StatusOr<FittedResponse> FitOne(const Study& study, const Eigen::MatrixXd&
   } else if (choice.eliminate > 0) {
     o.direction = StepwiseDirection::kBackward;
     o.alpha_remove = choice.eliminate;
-  } else {
+  }
+  if (HasCategorical(study)) {
+    BLENDSIM_ASSIGN_OR_RETURN(FactorCoding coding, StudyCoding(study));
+    auto model = ExpandModel(coding, *terms);
+    if (!model.ok()) return with_column(model.status());
+    if (select) {
+      // A categorical term's columns enter and leave together (StepwiseCategorical).
+      auto r = StepwiseCategorical(coded, y, coding, *terms, o);
+      if (!r.ok()) return with_column(r.status());
+      model = ExpandModel(coding, r->terms);
+      if (!model.ok()) return with_column(model.status());
+      ResponseSurfaceFit fit = r->fit;
+      return FittedResponse{std::move(fit), std::move(*r), std::move(*model)};
+    }
+    auto fit = FitCategorical(*model, coded, y, o.fit);
+    if (!fit.ok()) return with_column(fit.status());
+    return FittedResponse{std::move(*fit), std::nullopt, std::move(*model)};
+  }
+  if (!select) {
     auto fit = FitResponseSurface(coded, y, *terms, o.fit);
     if (!fit.ok()) return with_column(fit.status());
     return FittedResponse{std::move(*fit), std::nullopt};

@@ -83,6 +83,9 @@ struct Study {
   // A mixture study (`qbd fit` only): the component columns, fractions of the mixture that sum
   // to 1 in every run, with their bounds; `factors` are then its process factors (maybe none).
   std::vector<MixtureComponent> components;
+  // The mixture total in original units (`total:`; e.g. 100 for percent, a batch's grams):
+  // with it the equation is also given in amounts a_i = total x_i. 0: not given.
+  double mixture_total = 0;
   // A blocked study (`qbd fit` only): the data column naming each run's block.
   std::string block_column;
 };
@@ -176,6 +179,20 @@ absl::StatusOr<std::vector<LevelSlice>> LevelSlices(
 // "NAME=VALUE,..." in actual units, for a slice's MakeGrid; empty for an empty text.
 std::string NumericPointText(const Study& study, const Eigen::VectorXd& point,
                              const std::vector<bool>& named);
+// What a per-level map or figure draws with categorical factors: the level combinations that
+// --at's levels (`only`, one entry per factor) and fixed levels leave, --at's numeric values
+// (NumericPointText) and --axes (factor numbers x1..xk of the whole study; a categorical factor
+// is refused) renumbered over the numeric factors of a LevelSlice's study (default "1,2").
+struct LevelPlotChoice {
+  std::vector<std::optional<int>> only = {};
+  std::string at = {};
+  std::string axes = "1,2";
+};
+absl::StatusOr<LevelPlotChoice> ChooseLevelPlot(const Study& study, const std::string& axes,
+                                                const std::string& at);
+// The slice is one of the combinations `only` leaves.
+bool LevelChosen(const Study& study, const LevelPlotChoice& choice, const LevelSlice& slice);
+
 // The refusal of a command's option that does not take categorical factors.
 absl::Status RefuseCategorical(const Study& study, const std::string& what);
 

@@ -30,6 +30,13 @@ const std::map<std::string, std::vector<StudyField>>& Tables() {
          .description = "mixture components (fractions summing to 1): a Scheffé fit (qbd fit only)",
          .object = "component",
          .min_items = 2},
+        {.name = "total",
+         .kind = K::kNumber,
+         .description = "with components: the mixture total in original units (e.g. 100 for "
+                        "percent, a batch's grams); the equation is also printed in amounts "
+                        "total x fraction (> 0)",
+         .minimum = 0,
+         .exclusive_minimum = true},
         {.name = "blocks",
          .kind = K::kObject,
          .description = "the block column: a fit with a block effect (qbd fit only)",

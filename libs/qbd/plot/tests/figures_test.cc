@@ -17,6 +17,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "blendsim/qbd/categorical.h"
+#include "blendsim/qbd/design.h"
 #include "blendsim/qbd/design_space.h"
 #include "blendsim/qbd/fmea.h"
 #include "blendsim/qbd/plot.h"
@@ -321,6 +323,73 @@ TEST(QbdFigures, ContourOfEq11ShowsLevelsLimitsDesignSpaceAndPoints) {
   const PixelBox column{mid - 1, bar.y0 + h / 10, mid + 2, bar.y1 - h / 10};
   EXPECT_GT(img.Count(column, IsInk), 0.9 * (column.y1 - column.y0) * 3);
   Remove(*c);
+}
+
+// A categorical fit drawn per level (what `qbd fit --plot` does with categorical factors): the
+// two_blenders.yaml fixture, a 3^2 factorial with a duplicated centre in blenders A and B,
+// y = 50 + 5a + 3b - 2ab + 4a^2 in A and 45 + 2a + 6b + ab - 3b^2 in B plus 0.3 ((7 i mod 5) - 2),
+// fitted with every term crossed with the blender; each level's contour (LevelFit) shows its own
+// surface: A's levels reach higher (its maximum about 60, B's about 51), both have a design space
+// for 44 <= y <= 52 and a limit line crossing the plane, each marks its level's 10 runs.
+TEST(QbdFigures, CategoricalFitContourPerLevel) {
+  auto coding = MakeFactorCoding({{"fill"}, {"speed"}, {"blender", {"A", "B"}}});
+  ASSERT_TRUE(coding.ok());
+  auto terms = ParseModel("x1,x2,x1x2,x1^2,x2^2,x3,x1x3,x2x3,x1x2x3,x1^2x3,x2^2x3", 3);
+  ASSERT_TRUE(terms.ok());
+  auto model = ExpandModel(*coding, *terms);
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto grid = FullFactorial({3, 3});
+  ASSERT_TRUE(grid.ok());
+  Eigen::MatrixXd points(20, 3);
+  Eigen::VectorXd y(20);
+  for (int i = 0; i < 20; ++i) {
+    const int level = i / 10, r = i % 10;
+    const double a = r < 9 ? grid->coded(r, 0) : 0, b = r < 9 ? grid->coded(r, 1) : 0;
+    points.row(i) << a, b, level;
+    y(i) = (level == 0 ? 50 + 5 * a + 3 * b - 2 * a * b + 4 * a * a
+                       : 45 + 2 * a + 6 * b + a * b - 3 * b * b) +
+           0.3 * ((7 * (i + 1)) % 5 - 2);
+  }
+  auto fit = FitCategorical(*model, DesignCoordinates(*coding, points), y);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  std::vector<FigureContents> drawn;
+  for (int level = 0; level < 2; ++level) {
+    const ResponseSurfaceFit level_fit = LevelFit(*model, *fit, {level});
+    SliceGrid slice;
+    slice.fixed = Eigen::Vector2d::Zero();
+    slice.nx = slice.ny = 101;
+    auto plane = EvaluatePlane({{"y", &level_fit, 44, 52}}, slice);
+    ASSERT_TRUE(plane.ok()) << plane.status();
+    ContourPlot p;
+    p.title = level == 0 ? "y (blender = A)" : "y (blender = B)";
+    p.x_label = "fill [%]";
+    p.y_label = "speed [rpm]";
+    p.z_label = "y";
+    p.x = plane->x;
+    p.y = plane->y;
+    p.z = plane->mean[0];
+    p.limits = {{"y = 44 (lower limit)", 44}, {"y = 52 (upper limit)", 52}};
+    p.region = plane->margin;
+    p.region_rule = "the mean prediction meets y in [44, 52]";
+    for (int i = 10 * level; i < 10 * level + 10; ++i) {
+      p.design_points.push_back({points(i, 0), points(i, 1), true});
+    }
+    const std::string path = Temp(level == 0 ? "level_a" : "level_b");
+    auto c = ContourPng(p, path);
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ(c->design_points, 10);
+    EXPECT_TRUE(c->region);
+    EXPECT_GT(c->region_fraction, 0.4);
+    EXPECT_GE(c->levels.front(), plane->mean[0].minCoeff());
+    EXPECT_LE(c->levels.back(), plane->mean[0].maxCoeff());
+    const Image img = Decode(path);
+    EXPECT_GT(img.Count(c->plot_box, IsRed), 300) << p.title;     // a limit line crosses
+    EXPECT_GT(img.Count(c->plot_box, IsGreen), 1000) << p.title;  // its design space
+    drawn.push_back(*c);
+    Remove(*c);
+  }
+  EXPECT_GT(drawn[0].levels.back(), drawn[1].levels.back() + 4);
+  EXPECT_GT(drawn[0].levels.front(), drawn[1].levels.front());
 }
 
 TEST(QbdFigures, OverlayShadesTheFractionItsCaptionStates) {

@@ -95,6 +95,13 @@ Prediction PredictBlocked(const BlockedFit& fit, const Eigen::VectorXd& coded_po
 // Predict(AverageBlockSurface(fit, c), x, c) is PredictBlocked(fit, x, c). The ANOVA, R^2 and
 // per-run fields (fitted, residuals, leverage) are left empty: they belong to the blocked fit.
 ResponseSurfaceFit AverageBlockSurface(const BlockedFit& fit, double confidence = 0.95);
+// The fitted surface of block `block` (1-based, as FitBlockedResponseSurface numbers them): the
+// average block's with the intercept shifted by the block's effect, b0 + z_g'c (z_g the block's
+// sum-to-zero code row), and the covariance A C A' of the coefficients A theta (A = [I | e_0 z_g'],
+// C that of [X Z]), so Predict gives the mean and intervals of a run in that block.
+// InvalidArgument outside 1..b.
+absl::StatusOr<ResponseSurfaceFit> BlockSurface(const BlockedFit& fit, int block,
+                                                double confidence = 0.95);
 
 }  // namespace blendsim::qbd
 

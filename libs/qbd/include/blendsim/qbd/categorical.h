@@ -81,6 +81,15 @@ absl::StatusOr<std::vector<std::vector<int>>> LevelCombinations(const FactorCodi
 // "material = A, supplier = P" (empty without categoricals).
 std::string LevelCombinationText(const FactorCoding& coding, const std::vector<int>& levels);
 
+// Crossed designs (docs/qbd.md "Categorical factors in designs"): `numeric` (runs x
+// num_numeric, coded) crossed with every level combination, the numeric runs changing fastest:
+// runs * combinations points per factor (the coded value of a numeric factor, the level index
+// of a categorical one; ToCoordinates' input). Each level combination, hence each level of each
+// factor, appears equally often. InvalidArgument for a column count other than num_numeric or
+// more than kMaxLevelCombinations combinations.
+absl::StatusOr<Eigen::MatrixXd> CrossWithLevels(const FactorCoding& coding,
+                                                const Eigen::MatrixXd& numeric);
+
 // A model over factors expanded into columns over coordinates.
 struct CategoricalModel {
   FactorCoding coding;
@@ -93,6 +102,15 @@ struct CategoricalModel {
 // InvalidArgument for a categorical factor with power > 1 (naming the term, the factor and
 // its levels) or terms not over coding's factors.
 absl::StatusOr<CategoricalModel> ExpandModel(const FactorCoding& coding, std::vector<Term> terms);
+
+// The model matrix at points given per factor (rows: ToCoordinates' input).
+Eigen::MatrixXd CategoricalModelMatrix(const CategoricalModel& model,
+                                       const Eigen::MatrixXd& points);
+
+// Column c's numeric monomial (powers over the num_numeric numeric factors) and its value's
+// categorical factor at a level combination (the product of its categorical coordinates).
+Term NumericPart(const CategoricalModel& model, int column);
+double CategoricalPart(const CategoricalModel& model, int column, const std::vector<int>& levels);
 
 // Least squares on the coordinates (rows: runs; ToCoordinates of the design). The result is a
 // ResponseSurfaceFit over the coordinates (its `terms` are model.columns, so Predict and

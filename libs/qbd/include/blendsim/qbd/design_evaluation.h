@@ -28,6 +28,7 @@
 #include <Eigen/Dense>
 
 #include "absl/status/statusor.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/optimal_design.h"
 #include "blendsim/qbd/response_surface.h"
 
@@ -86,6 +87,15 @@ absl::StatusOr<DesignEvaluation> EvaluateDesign(const Eigen::MatrixXd& coded,
                                                 const std::vector<Term>& terms,
                                                 const DesignRegion& region,
                                                 const EvaluationOptions& options = {});
+
+// A design with categorical factors over numeric_region x every level combination:
+// `points` per factor (CrossWithLevels' form: coded value or level index); region points =
+// EvaluateDesign's grid crossed with the levels, and the runs; quadrature =
+// RegionQuadraturePoints crossed with the levels; moments = CategoricalRegionMoments.
+absl::StatusOr<DesignEvaluation> EvaluateCategoricalDesign(const CategoricalModel& model,
+                                                           const Eigen::MatrixXd& points,
+                                                           const DesignRegion& numeric_region,
+                                                           const EvaluationOptions& options = {});
 
 // Power of a two-sided 1-df t test (as an F(1, df) test) with noncentrality lambda.
 double TermTestPower(double noncentrality, int residual_df, double alpha);

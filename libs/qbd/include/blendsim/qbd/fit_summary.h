@@ -21,6 +21,7 @@
 #include <Eigen/Dense>
 
 #include "absl/status/statusor.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/response_surface.h"
 
 namespace blendsim::qbd {
@@ -63,6 +64,15 @@ struct FitSummaryOptions {
 // fewer runs than 2 or non-finite data.
 absl::StatusOr<FitSummary> SummarizeFit(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
                                         const FitSummaryOptions& options = {});
+
+// With categorical factors: `coordinates` the effect-coded runs, the orders over coding's
+// factors without a categorical factor's powers (which do not exist), each term expanded into
+// its columns (ExpandModel); an order that adds no term is left out (with every factor
+// categorical the quadratic is the 2FI model). Aliased: rank < the order's columns.
+absl::StatusOr<FitSummary> SummarizeCategoricalFit(const Eigen::MatrixXd& coordinates,
+                                                   const Eigen::VectorXd& y,
+                                                   const FactorCoding& coding,
+                                                   const FitSummaryOptions& options = {});
 
 // All terms of order <= `order` in k factors, intercept first, then by order as ParseModel
 // lists them (x1.., x1x2.., x1^2..; cubic: x1x2x3.., x1^2x2.., x1^3..).

@@ -25,6 +25,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/design.h"
 #include "blendsim/qbd/response_surface.h"
 
@@ -89,6 +90,14 @@ Eigen::MatrixXd PointMoments(const Eigen::MatrixXd& model_rows);
 // BoxMoments when the region has no constraint, else PointMoments over RegionQuadraturePoints.
 absl::StatusOr<Eigen::MatrixXd> RegionMoments(const std::vector<Term>& terms,
                                               const DesignRegion& region);
+
+// B of a model with categorical factors (CategoricalModel's columns): the numeric factors
+// uniform on `numeric_region` (RegionMoments of the columns' numeric parts), each level
+// combination equally likely and independent of them, so B_ab = E[g_a g_b] * mean over the
+// combinations of c_a c_b (NumericPart g, CategoricalPart c). Without numeric factors the
+// region is ignored (E[g_a g_b] = 1).
+absl::StatusOr<Eigen::MatrixXd> CategoricalRegionMoments(const CategoricalModel& model,
+                                                         const DesignRegion& numeric_region);
 
 enum class OptimalityCriterion { kD, kI };
 const char* OptimalityCriterionName(OptimalityCriterion criterion);  // "D", "I"

@@ -26,6 +26,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "blendsim/qbd/categorical.h"
 #include "blendsim/qbd/response_surface.h"
 
 namespace blendsim::qbd {
@@ -68,6 +69,7 @@ struct StepwiseResult {
   // kept ("x2 (p = 0.6906) kept: contained in x2x3").
   std::string stop_reason;
   std::vector<std::string> held_by_hierarchy;
+  std::vector<Term> terms = {};  // the final model's scope terms, intercept first
 };
 
 // Errors: InvalidArgument for bad options or a scope without the intercept first; fit errors
@@ -75,6 +77,18 @@ struct StepwiseResult {
 absl::StatusOr<StepwiseResult> Stepwise(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y,
                                         const std::vector<Term>& scope,
                                         const StepwiseOptions& options = {});
+
+// With categorical factors: `coordinates` the effect-coded runs (DesignCoordinates), `scope`
+// over coding's factors. Each scope term is one group: a categorical term's L - 1 columns
+// enter and leave together, its p the F test of those columns as a whole (FitCategorical's
+// Type III ANOVA row; the t test's p for a one-column term); hierarchy as above over factors
+// (material x temperature keeps material and temperature). result.fit is FitCategorical's
+// (over the coordinates) for ExpandModel(coding, result.terms).
+absl::StatusOr<StepwiseResult> StepwiseCategorical(const Eigen::MatrixXd& coordinates,
+                                                   const Eigen::VectorXd& y,
+                                                   const FactorCoding& coding,
+                                                   const std::vector<Term>& scope,
+                                                   const StepwiseOptions& options = {});
 
 }  // namespace blendsim::qbd
 
