@@ -214,52 +214,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
 
   s.config.options = o;
   s.config.max_threads = o.num_threads > 0 ? o.num_threads : omp_get_max_threads();
-  // Contact coefficients per material pair.
-  s.config.coeffs.resize(s.config.nmat * s.config.nmat);
-  for (int a = 0; a < s.config.nmat; ++a) {
-    for (int b = 0; b < s.config.nmat; ++b) {
-      ContactCoefficients& c =
-          s.config.coeffs[a * s.config.nmat + b];  // zero-initialised by resize
-      internal::SetUpContactCoefficients(s.config.materials.interaction(a, b), c);
-      c.coulomb_damping =
-          o.coulomb_cap == SimulationOptions::CoulombCap::kTotalNormalForce ? 1.0 : 0.0;
-    }
-  }
-  s.config.uniform_model = s.config.coeffs[0].model;
-  for (const auto& c : s.config.coeffs) {
-    if (c.model != s.config.uniform_model) s.config.uniform_model = -1;
-  }
-  // Walls.
-  for (const WallSpec& spec : config.walls) {
-    WallRuntime w;
-    w.spec = spec;
-    if (const auto* p = std::get_if<PlaneWall>(&spec.geometry)) {
-      w.kind = WallKind::kPlane;
-      w.point = p->point_m;
-      w.normal = Normalized(p->normal);
-    } else if (const auto* c = std::get_if<CylinderWall>(&spec.geometry)) {
-      w.kind = WallKind::kCylinder;
-      w.point = c->axis_point_m;
-      w.normal = Normalized(c->axis_direction);
-      w.radius = c->radius_m;
-      w.inside = c->particles_inside;
-      w.finite = c->axial_min_m.has_value();
-      w.axial_min = c->axial_min_m.value_or(0.0);
-      w.axial_max = c->axial_max_m.value_or(0.0);
-    } else {
-      w.kind = WallKind::kMesh;
-      w.mesh = internal::MeshGeometry::Build(std::get<MeshWall>(spec.geometry).mesh);
-      if (w.mesh.triangles.empty()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("walls[", s.walls.size(), "].mesh has only degenerate triangles"));
-      }
-      std::get<MeshWall>(w.spec.geometry).mesh.triangles.clear();  // kept once, in `mesh`
-      w.spec.geometry = MeshWall{};
-    }
-    w.torque_reference_body = spec.torque_reference_m.value_or(spec.motion.axis_point_m);
-    w.motion = MakeMotion(spec.motion, 0.0, Mat3{}, Vec3{});
-    s.walls.push_back(std::move(w));
-  }
+  s.SetUpCoefficients();
+  BLENDSIM_RETURN_IF_ERROR(s.AddWalls(config.walls));
   BLENDSIM_RETURN_IF_ERROR(s.CheckPairsResolved(config.particles));
   // Particles, time step, skin.
   double rmin = o.min_radius_hint_m.value_or(std::numeric_limits<double>::infinity());
@@ -289,41 +245,98 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
   // Forces at t = 0, so that the first half kick of velocity Verlet uses them.
   s.backend->Rebuild(nullptr);
   s.backend->ComputeForces();
-  // Fingerprint of what a checkpoint must match.
-  {
-    std::string f;
-    auto add = [&](const void* p, std::size_t n) { f.append(static_cast<const char*>(p), n); };
-    // The coefficients up to `coulomb_damping` (as before the Coulomb cap option existed, so
-    // that older checkpoints still match a run with the default cap), then the cap when it is
-    // not the default.
-    for (const auto& c : s.config.coeffs) add(&c, offsetof(ContactCoefficients, coulomb_damping));
-    // The law slots of the laws that have parameters there (none for the Hertz laws, so that
-    // their fingerprints are as before the slots existed).
-    for (const auto& c : s.config.coeffs) {
-      if (internal::ContactLawDescription(c.model).has_slot_parameters) add(c.law, sizeof c.law);
-    }
-    for (int m = 0; m < s.config.nmat; ++m) {
-      const Material& mat = s.config.materials.material(m);
-      f += mat.name;
-      add(&mat.density_kg_m3, sizeof(double));
-      add(&mat.shear_modulus_pa, sizeof(double));
-      add(&mat.poisson_ratio, sizeof(double));
-    }
-    for (const auto& w : s.walls) {
-      f += w.spec.name;
-      add(&w.kind, 1);
-      add(&w.point, sizeof(Vec3));
-      add(&w.normal, sizeof(Vec3));
-      add(&w.radius, sizeof(double));
-      for (const auto& t : w.mesh.triangles) add(&t.a, 3 * sizeof(Vec3));
-    }
-    add(&s.config.dt, sizeof(double));
-    add(&s.config.skin, sizeof(double));
-    add(&o.gravity_m_s2, sizeof(Vec3));
-    if (o.coulomb_cap != SimulationOptions::CoulombCap::kTotalNormalForce) f += "elastic-cap";
-    s.config.fingerprint = internal::Fnv1a(f.data(), f.size());
-  }
+  s.config.fingerprint = s.Fingerprint();
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
+}
+
+// The contact coefficients of every material pair, and the one law they share (or -1).
+void Simulation::Impl::SetUpCoefficients() {
+  config.coeffs.resize(config.nmat * config.nmat);
+  for (int a = 0; a < config.nmat; ++a) {
+    for (int b = 0; b < config.nmat; ++b) {
+      ContactCoefficients& c = config.coeffs[a * config.nmat + b];  // zero-initialised by resize
+      internal::SetUpContactCoefficients(config.materials.interaction(a, b), c);
+      c.coulomb_damping =
+          config.options.coulomb_cap == SimulationOptions::CoulombCap::kTotalNormalForce ? 1.0
+                                                                                         : 0.0;
+    }
+  }
+  config.uniform_model = config.coeffs[0].model;
+  for (const auto& c : config.coeffs) {
+    if (c.model != config.uniform_model) config.uniform_model = -1;
+  }
+}
+
+// The walls as the engine runs them (the specs are validated).
+absl::Status Simulation::Impl::AddWalls(const std::vector<WallSpec>& specs) {
+  for (const WallSpec& spec : specs) {
+    WallRuntime w;
+    w.spec = spec;
+    if (const auto* p = std::get_if<PlaneWall>(&spec.geometry)) {
+      w.kind = WallKind::kPlane;
+      w.point = p->point_m;
+      w.normal = Normalized(p->normal);
+    } else if (const auto* c = std::get_if<CylinderWall>(&spec.geometry)) {
+      w.kind = WallKind::kCylinder;
+      w.point = c->axis_point_m;
+      w.normal = Normalized(c->axis_direction);
+      w.radius = c->radius_m;
+      w.inside = c->particles_inside;
+      w.finite = c->axial_min_m.has_value();
+      w.axial_min = c->axial_min_m.value_or(0.0);
+      w.axial_max = c->axial_max_m.value_or(0.0);
+    } else {
+      w.kind = WallKind::kMesh;
+      w.mesh = internal::MeshGeometry::Build(std::get<MeshWall>(spec.geometry).mesh);
+      if (w.mesh.triangles.empty()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("walls[", walls.size(), "].mesh has only degenerate triangles"));
+      }
+      std::get<MeshWall>(w.spec.geometry).mesh.triangles.clear();  // kept once, in `mesh`
+      w.spec.geometry = MeshWall{};
+    }
+    w.torque_reference_body = spec.torque_reference_m.value_or(spec.motion.axis_point_m);
+    w.motion = MakeMotion(spec.motion, 0.0, Mat3{}, Vec3{});
+    walls.push_back(std::move(w));
+  }
+  return absl::OkStatus();
+}
+
+// What a checkpoint must match: FNV-1a of the coefficients, the law slots, the materials, the
+// walls' geometry, the time step, the skin, gravity and the Coulomb cap.
+uint64_t Simulation::Impl::Fingerprint() const {
+  std::string f;
+  auto add = [&](const void* p, std::size_t n) { f.append(static_cast<const char*>(p), n); };
+  // The coefficients up to `coulomb_damping` (as before the Coulomb cap option existed, so
+  // that older checkpoints still match a run with the default cap), then the cap when it is
+  // not the default.
+  for (const auto& c : config.coeffs) add(&c, offsetof(ContactCoefficients, coulomb_damping));
+  // The law slots of the laws that have parameters there (none for the Hertz laws, so that
+  // their fingerprints are as before the slots existed).
+  for (const auto& c : config.coeffs) {
+    if (internal::ContactLawDescription(c.model).has_slot_parameters) add(c.law, sizeof c.law);
+  }
+  for (int m = 0; m < config.nmat; ++m) {
+    const Material& mat = config.materials.material(m);
+    f += mat.name;
+    add(&mat.density_kg_m3, sizeof(double));
+    add(&mat.shear_modulus_pa, sizeof(double));
+    add(&mat.poisson_ratio, sizeof(double));
+  }
+  for (const auto& w : walls) {
+    f += w.spec.name;
+    add(&w.kind, 1);
+    add(&w.point, sizeof(Vec3));
+    add(&w.normal, sizeof(Vec3));
+    add(&w.radius, sizeof(double));
+    for (const auto& t : w.mesh.triangles) add(&t.a, 3 * sizeof(Vec3));
+  }
+  add(&config.dt, sizeof(double));
+  add(&config.skin, sizeof(double));
+  add(&config.options.gravity_m_s2, sizeof(Vec3));
+  if (config.options.coulomb_cap != SimulationOptions::CoulombCap::kTotalNormalForce)
+    f += "elastic-cap";
+  return internal::Fnv1a(f.data(), f.size());
 }
 
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

@@ -77,6 +77,11 @@ class Simulation::Impl {
 
   double time() const { return static_cast<double>(state.step) * config.dt; }
   void UpdateWallPoses();
+  // Create's steps: the coefficient table (config.options and materials set), the walls.
+  void SetUpCoefficients();
+  absl::Status AddWalls(const std::vector<WallSpec>& specs);
+  // Of the configuration once Create has set it up (checkpoints must match it).
+  uint64_t Fingerprint() const;
   // Every pair these particles can meet (each other, particles already present, the walls)
   // must have resolved interaction values; a pair nobody touches (steel-steel) need not.
   absl::Status CheckPairsResolved(std::span<const ParticleInit> particles) const;
