@@ -562,8 +562,7 @@ std::size_t CpuBackend::ImportHistory(std::span<const PairHistory> pairs,
       if (it == by_pair.end()) continue;
       ContactState s = it->second->state;
       if (a > b) s.tangential_spring = -s.tangential_spring;  // listed under the larger id
-      lists.nbr_state[k] = s;
-      lists.nbr_active[k] = s.flags != 0 ? 1 : 0;
+      lists.nbr_state[k] = s;                                 // nbr_active follows in Partition()
       ++placed;
     }
   }

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "binary_io.h"
 #include "blendsim/dem/simulation.h"
 #include "contact/batch_kernel.h"
 #include "gtest/gtest.h"
@@ -475,6 +476,49 @@ TEST(CheckpointVersion1, LoadsAndRecomputesTheRanges) {
   const absl::Status status = (*resumed)->ReadCheckpoint(in);
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
   EXPECT_EQ((*resumed)->step_count(), 3010);
+}
+
+// A checkpoint of a backend this build does not have (here: its name changed to "gpu") resumes
+// from its physical state: the same state hash at the restore, and the run goes on.
+TEST(CheckpointVersion3, AnotherBackendsCheckpointResumesFromThePhysicalState) {
+  auto created = Simulation::Create(GoldenDrum(kCases[4], 2));
+  ASSERT_TRUE(created.ok()) << created.status();
+  (*created)->Step(200);
+  std::stringstream checkpoint;
+  ASSERT_TRUE((*created)->WriteCheckpoint(checkpoint).ok());
+  std::string bytes = checkpoint.str();
+  const std::string name("\x03\0\0\0\0\0\0\0cpu", 11);
+  const std::size_t at = bytes.rfind(name);
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at + 8, 3, "gpu");
+  std::stringstream in(bytes);
+  auto restored = Simulation::Restore(GoldenDrum(kCases[4], 2), in);
+  ASSERT_TRUE(restored.ok()) << restored.status();
+  EXPECT_EQ(HashState(internal::CapturePhysicalState(**restored)),
+            HashState(internal::CapturePhysicalState(**created)));
+  // The lists were built afresh: one rebuild more than the run that wrote it.
+  EXPECT_EQ((*restored)->stats().neighbor_rebuilds, (*created)->stats().neighbor_rebuilds + 1);
+  (*restored)->Step(10);
+  EXPECT_EQ((*restored)->step_count(), 210);
+}
+
+// A vector whose count is larger than the data fails at the end of the data, without
+// allocating what the count claims (2^33 doubles would be 64 GiB).
+TEST(BinaryReader, ACorruptCountFailsWithoutAllocatingIt) {
+  std::string bytes(8, '\0');
+  const uint64_t count = uint64_t(1) << 33;
+  std::memcpy(bytes.data(), &count, 8);
+  bytes += std::string(100, 'x');
+  std::istringstream in(bytes);
+  internal::BinaryReader r(in);
+  std::vector<double> v;
+  EXPECT_FALSE(r.Vector(v));
+  EXPECT_LT(v.capacity() * sizeof(double), std::size_t(4) << 20);
+  std::istringstream again(bytes);
+  internal::BinaryReader r2(again);
+  std::string s;
+  EXPECT_FALSE(r2.String(s, uint64_t(1) << 40));
+  EXPECT_LT(s.capacity(), std::size_t(4) << 20);
 }
 
 TEST(Backend, AnUnknownBackendIsRefusedNamingTheField) {

@@ -236,7 +236,8 @@ std::vector<PairCase> JkrCases(bool uniform, double coulomb_damping) {
       k.surface_energy = c % 7 == 5 ? 0.0 : 0.05 * (1.0 + 0.5 * u(rng));
       k.tangential_damping_ratio = std::sqrt(4.0 * k.shear / k.youngs);
     }
-    // The overlap kind first (it needs R*, so draw the pair at a placeholder and rescale).
+    // The overlap kind first: it needs R*, so draw the pair at zero overlap, then set its
+    // separation.
     PairCase p = RandomPair(rng, c, 0.0);
     const double r = EffectiveRadius(p);
     const double range = law::JkrSeparationRange<ScalarNumbers>(r, k.youngs, k.surface_energy);
