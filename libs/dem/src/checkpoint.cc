@@ -17,7 +17,6 @@
 #include <cstring>
 #include <fstream>
 #include <istream>
-#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -114,9 +113,6 @@ struct CheckpointContent {
   std::vector<internal::WallHistory> wall_history;
   std::string backend;  // the name of the backend that wrote `section`
   std::string section;
-  // Versions 1 and 2: the CPU backend's state, in place of `section` (and, derived from its
-  // lists, the history).
-  std::optional<internal::CpuBackend::Section> legacy_cpu;
 };
 
 absl::Status ReadParticles(Reader& r, ParticleStore& store) {
@@ -185,8 +181,13 @@ absl::Status ReadVersion1Or2(Reader& r, uint32_t version, CheckpointContent& c) 
   // Version 1 has no ranges; version 2 files from before the chunks hold one per thread (they
   // do not fit, and Partition() draws new ones).
   if (version >= 2 && !r.Vector(cpu.part, 1u << 16)) return Corrupt("chunk ranges");
+  // Read as a version 3 file: the history from the lists, the lists as the CPU section.
+  BLENDSIM_RETURN_IF_ERROR(internal::CpuBackend::CheckSection(cpu, c.store.size(), c.walls));
+  internal::HistoryFromLists(c.store.id(), cpu.nbr_offsets, cpu.nbr, cpu.nbr_state,
+                             cpu.wall_offsets, cpu.wall_cand, cpu.wall_state, c.pairs,
+                             c.wall_history);
   c.backend = "cpu";
-  c.legacy_cpu = std::move(cpu);
+  c.section = internal::CpuBackend::EncodeSection(cpu);
   return absl::OkStatus();
 }
 
@@ -221,18 +222,8 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
   in.read(end, 4);
   if (!in || std::memcmp(end, "END!", 4) != 0) return Corrupt("end marker");
   const std::size_t n = c.store.size();
-  auto* cpu = dynamic_cast<internal::CpuBackend*>(s.backend.get());
   const bool own = use == CheckpointUse::kBackendStateWhenItsOwn && c.backend == s.backend->name();
-  if (c.legacy_cpu) {
-    const internal::CpuBackend::Section& l = *c.legacy_cpu;
-    BLENDSIM_RETURN_IF_ERROR(internal::CpuBackend::CheckSection(l, n, c.walls));
-    if (!(own && cpu != nullptr)) {
-      internal::HistoryFromLists(c.store.id(), l.nbr_offsets, l.nbr, l.nbr_state, l.wall_offsets,
-                                 l.wall_cand, l.wall_state, c.pairs, c.wall_history);
-    }
-  } else if (own) {
-    BLENDSIM_RETURN_IF_ERROR(s.backend->StageState(c.section, n));
-  }
+  if (own) BLENDSIM_RETURN_IF_ERROR(s.backend->StageState(c.section, n));
 
   // Everything is read and fits: the run becomes the checkpoint's.
   s.backend->SyncStore();  // the backend's rows belong to the store being replaced
@@ -245,9 +236,7 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
   s.counters.lost = c.lost;
   s.walls = std::move(c.walls);
   s.UpdateWallPoses();
-  if (own && c.legacy_cpu && cpu != nullptr) {
-    cpu->Apply(std::move(*c.legacy_cpu));
-  } else if (own && !c.legacy_cpu) {
+  if (own) {
     s.backend->ApplyStagedState();
   } else {
     const std::size_t unplaced = s.backend->LoadPhysicalState(c.pairs, c.wall_history);

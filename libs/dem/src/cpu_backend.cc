@@ -639,6 +639,10 @@ std::string CpuBackend::WriteState() const {
                        .region_radius = w.region_radius});
   }
   s.part = schedule.plan.part;
+  return EncodeSection(s);
+}
+
+std::string CpuBackend::EncodeSection(const Section& s) {
   std::ostringstream out(std::ios::binary);
   BinaryWriter w(out);
   WriteSection(w, s);

@@ -78,6 +78,8 @@ class CpuBackend final : public Backend {
   // The section's lists, from x0 to the wall states, in their order in the section (and in
   // checkpoints of version 1 and 2).
   static bool ReadLists(BinaryReader& r, Section& s);
+  // The section's bytes (WriteState's, and a version 1 or 2 checkpoint's lists read as one).
+  static std::string EncodeSection(const Section& s);
   // Puts a checked section in force for the core's current store.
   void Apply(Section s);
 
