@@ -11,8 +11,9 @@
 //
 // Checkpoints (checkpoint.cc) hold the physical state written by the core (particles, walls,
 // time, and the contact history keyed by the ids of the two bodies, ExportHistory) and then the
-// backend's own section (WriteState). A checkpoint resumes bit for bit on the backend that
-// wrote it (StageState, ApplyStagedState); on another backend, or when asked
+// backend's own section (WriteState), streamed from the backend's state without a copy of it.
+// A checkpoint resumes bit for bit on the backend that wrote it (StageState, ApplyState); on
+// another backend, or when asked
 // (CheckpointUse::kPhysicalState), it resumes from the physical state: the backend rebuilds its
 // lists for the stored particles and takes the history back by ids (LoadPhysicalState). The two
 // differ by rounding only, from the order of the sums in the steps after (docs/dem.md
@@ -32,6 +33,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "binary_io.h"
 #include "blendsim/dem/simulation.h"
 #include "physical_state.h"
 
@@ -69,13 +71,22 @@ class Backend {
                                         std::span<const WallHistory> walls) = 0;
 
   // The backend's own checkpoint section: everything beyond the physical state that makes the
-  // resumed run continue bit for bit (lists, schedule, pending rebuild).
-  virtual std::string WriteState() const = 0;
-  // Reads WriteState's section for a store of `particles` particles, keeping it aside: an error
-  // (DataLoss) on a section that does not fit, and the run is as it was. Then the core
-  // replaces its state with the checkpoint's, and ApplyStagedState puts the section in force.
-  virtual absl::Status StageState(std::string_view section, std::size_t particles) = 0;
-  virtual void ApplyStagedState() = 0;
+  // resumed run continue bit for bit (lists, schedule, pending rebuild), written from the
+  // backend's state as it is. The core calls it twice per checkpoint, first with a counting
+  // writer for the section's length (written before it), so both calls write the same bytes.
+  virtual void WriteState(BinaryWriter& w) const = 0;
+  // What StageState read, kept aside until ApplyState puts it in force (dropped unused when
+  // the rest of the checkpoint fails).
+  struct StagedState {
+    virtual ~StagedState() = default;
+  };
+  // Reads WriteState's section for a store of `particles` particles from `section`, a reader
+  // limited to the section's bytes: DataLoss on a section that does not fit, and the run is as
+  // it was. Then the core replaces its state with the checkpoint's and calls ApplyState with
+  // what this returned.
+  virtual absl::StatusOr<std::unique_ptr<StagedState>> StageState(BinaryReader& section,
+                                                                  std::size_t particles) = 0;
+  virtual void ApplyState(std::unique_ptr<StagedState> staged) = 0;
 
   // The backend's figures in stats(): candidates, chunk ranges, moved chunks, and its memory
   // (it adds its lists, schedule, scratch and step-state rows to `s.memory`).

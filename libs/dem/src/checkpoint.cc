@@ -17,6 +17,7 @@
 #include <cstring>
 #include <fstream>
 #include <istream>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -89,8 +90,16 @@ absl::Status Simulation::WriteCheckpoint(std::ostream& out) const {
   s.backend->ExportHistory(pairs, wall_history);
   w.Vector(pairs);
   w.Vector(wall_history);
-  w.String(std::string(s.backend->name()));
-  w.String(s.backend->WriteState());
+  w.String(s.backend->name());
+  // The section's length, then the section, both from the backend's state as it is.
+  Writer length;
+  s.backend->WriteState(length);
+  w.Pod(length.bytes());
+  const uint64_t section_at = w.bytes();
+  s.backend->WriteState(w);
+  if (w.bytes() - section_at != length.bytes()) {
+    return absl::InternalError("checkpoint: the backend section changed while it was written");
+  }
   out.write("END!", 4);
   if (!w.ok()) return absl::DataLossError("checkpoint: write failed");
   return absl::OkStatus();
@@ -111,7 +120,10 @@ struct CheckpointContent {
   std::vector<internal::WallRuntime> walls;  // motion and load from the file
   std::vector<internal::PairHistory> pairs;
   std::vector<internal::WallHistory> wall_history;
-  std::string backend;  // the name of the backend that wrote `section`
+  std::string backend;  // the name of the backend that wrote the section
+  // Version 3: the section's length; its bytes follow in the stream, read by ReadSection.
+  uint64_t section_bytes = 0;
+  // Versions 1 and 2: the CPU backend's section made from the file's lists.
   std::string section;
 };
 
@@ -148,7 +160,7 @@ absl::Status ReadVersion3(Reader& r, CheckpointContent& c) {
   for (const auto& h : c.wall_history) {
     if (!ValidFeature(c.walls, h.wall, h.feature)) return Corrupt("wall history feature");
   }
-  if (!(r.String(c.backend, 64) && r.String(c.section, uint64_t(1) << 40))) {
+  if (!(r.String(c.backend, 64) && r.Pod(c.section_bytes) && c.section_bytes <= r.left())) {
     return Corrupt("backend section");
   }
   return absl::OkStatus();
@@ -191,6 +203,21 @@ absl::Status ReadVersion1Or2(Reader& r, uint32_t version, CheckpointContent& c) 
   return absl::OkStatus();
 }
 
+// The backend section of `bytes` bytes at `in`'s position: staged by `backend` when `stage`,
+// else passed over (null).
+absl::StatusOr<std::unique_ptr<internal::Backend::StagedState>> ReadSection(
+    std::istream& in, uint64_t bytes, bool stage, internal::Backend& backend,
+    std::size_t particles) {
+  Reader r(in, bytes);
+  if (!stage) {
+    if (!r.Skip(bytes)) return Corrupt("backend section");
+    return nullptr;
+  }
+  BLENDSIM_ASSIGN_OR_RETURN(auto staged, backend.StageState(r, particles));
+  if (r.left() != 0) return Corrupt("backend section length");
+  return staged;
+}
+
 }  // namespace
 
 absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
@@ -218,12 +245,20 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
   CheckpointContent c;
   c.walls = s.walls;
   BLENDSIM_RETURN_IF_ERROR(version >= 3 ? ReadVersion3(r, c) : ReadVersion1Or2(r, version, c));
+  const std::size_t n = c.store.size();
+  const bool own = use == CheckpointUse::kBackendStateWhenItsOwn && c.backend == s.backend->name();
+  std::unique_ptr<internal::Backend::StagedState> staged;
+  if (version >= 3) {
+    BLENDSIM_ASSIGN_OR_RETURN(staged, ReadSection(in, c.section_bytes, own, *s.backend, n));
+  }
   char end[4];
   in.read(end, 4);
   if (!in || std::memcmp(end, "END!", 4) != 0) return Corrupt("end marker");
-  const std::size_t n = c.store.size();
-  const bool own = use == CheckpointUse::kBackendStateWhenItsOwn && c.backend == s.backend->name();
-  if (own) BLENDSIM_RETURN_IF_ERROR(s.backend->StageState(c.section, n));
+  if (version < 3) {
+    internal::MemoryInput bytes(c.section);
+    std::istream section(&bytes);
+    BLENDSIM_ASSIGN_OR_RETURN(staged, ReadSection(section, c.section.size(), own, *s.backend, n));
+  }
 
   // Everything is read and fits: the run becomes the checkpoint's.
   s.backend->SyncStore();  // the backend's rows belong to the store being replaced
@@ -237,7 +272,7 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
   s.walls = std::move(c.walls);
   s.UpdateWallPoses();
   if (own) {
-    s.backend->ApplyStagedState();
+    s.backend->ApplyState(std::move(staged));
   } else {
     const std::size_t unplaced = s.backend->LoadPhysicalState(c.pairs, c.wall_history);
     if (unplaced > 0) {

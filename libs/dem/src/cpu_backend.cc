@@ -594,7 +594,21 @@ namespace {
 
 constexpr uint32_t kSectionVersion = 1;
 
-void WriteSection(BinaryWriter& w, const CpuBackend::Section& s) {
+// The section's content as it is held, by the running backend's lists or by a Section.
+struct SectionView {
+  double wall_skin = 0.0;
+  bool pending = false;
+  std::span<const double> x0 = {}, y0 = {}, z0 = {};
+  std::span<const uint32_t> nbr_offsets = {}, nbr = {};
+  std::span<const ContactState> nbr_state = {};
+  std::span<const uint32_t> wall_offsets = {};
+  std::span<const WallCandidate> wall_cand = {};
+  std::span<const ContactState> wall_state = {};
+  std::span<const CpuBackend::Section::Wall> walls = {};
+  std::span<const uint32_t> part = {};
+};
+
+void WriteSection(BinaryWriter& w, const SectionView& s) {
   w.Pod(kSectionVersion);
   w.Pod(s.wall_skin);
   w.Pod(static_cast<uint8_t>(s.pending ? 1 : 0));
@@ -617,48 +631,62 @@ void WriteSection(BinaryWriter& w, const CpuBackend::Section& s) {
   w.Vector(s.part);
 }
 
+// The fields of `s` that a ContactLists or a Section names alike.
+template <typename Lists>
+SectionView ViewOfLists(const Lists& s) {
+  return {.x0 = s.x0,
+          .y0 = s.y0,
+          .z0 = s.z0,
+          .nbr_offsets = s.nbr_offsets,
+          .nbr = s.nbr,
+          .nbr_state = s.nbr_state,
+          .wall_offsets = s.wall_offsets,
+          .wall_cand = s.wall_cand,
+          .wall_state = s.wall_state};
+}
+
+absl::Status CorruptSection(const char* what) {
+  return absl::DataLossError(
+      absl::StrCat("checkpoint: truncated or corrupt cpu backend section (", what, ")"));
+}
+
+struct StagedSection final : Backend::StagedState {
+  CpuBackend::Section section;
+};
+
 }  // namespace
 
-std::string CpuBackend::WriteState() const {
-  Section s;
-  s.wall_skin = lists.wall_skin;
-  s.pending = lists.need_rebuild;
-  s.x0 = lists.x0;
-  s.y0 = lists.y0;
-  s.z0 = lists.z0;
-  s.nbr_offsets = lists.nbr_offsets;
-  s.nbr = lists.nbr;
-  s.nbr_state = lists.nbr_state;
-  s.wall_offsets = lists.wall_offsets;
-  s.wall_cand = lists.wall_cand;
-  s.wall_state = lists.wall_state;
-  for (const WallRuntime& w : walls) {
-    s.walls.push_back({.rebuild_rotation = w.rebuild_rotation,
-                       .rebuild_translation = w.rebuild_translation,
-                       .region_center_body = w.region_center_body,
-                       .region_radius = w.region_radius});
+void CpuBackend::WriteState(BinaryWriter& w) const {
+  absl::InlinedVector<Section::Wall, 4> rebuild_poses;  // a few values per wall
+  for (const WallRuntime& wall : walls) {
+    rebuild_poses.push_back({.rebuild_rotation = wall.rebuild_rotation,
+                             .rebuild_translation = wall.rebuild_translation,
+                             .region_center_body = wall.region_center_body,
+                             .region_radius = wall.region_radius});
   }
-  s.part = schedule.plan.part;
-  return EncodeSection(s);
+  SectionView v = ViewOfLists(lists);
+  v.wall_skin = lists.wall_skin;
+  v.pending = lists.need_rebuild;
+  v.walls = rebuild_poses;
+  v.part = schedule.plan.part;
+  WriteSection(w, v);
 }
 
 std::string CpuBackend::EncodeSection(const Section& s) {
+  SectionView v = ViewOfLists(s);
+  v.wall_skin = s.wall_skin;
+  v.pending = s.pending;
+  v.walls = s.walls;
+  v.part = s.part;
   std::ostringstream out(std::ios::binary);
   BinaryWriter w(out);
-  WriteSection(w, s);
+  WriteSection(w, v);
   return std::move(out).str();
 }
 
-absl::StatusOr<CpuBackend::Section> CpuBackend::ParseSection(std::string_view bytes,
-                                                             std::size_t n) const {
-  auto corrupt = [](const char* what) {
-    return absl::DataLossError(
-        absl::StrCat("checkpoint: truncated or corrupt cpu backend section (", what, ")"));
-  };
-  std::istringstream in(std::string(bytes), std::ios::binary);
-  BinaryReader r(in);
+absl::StatusOr<CpuBackend::Section> CpuBackend::ReadSection(BinaryReader& r, std::size_t n) const {
   uint32_t version = 0;
-  if (!r.Pod(version)) return corrupt("header");
+  if (!r.Pod(version)) return CorruptSection("header");
   if (version != kSectionVersion) {
     return absl::InvalidArgumentError(absl::StrCat("checkpoint: cpu backend section version ",
                                                    version, " is not supported (expected ",
@@ -666,19 +694,19 @@ absl::StatusOr<CpuBackend::Section> CpuBackend::ParseSection(std::string_view by
   }
   Section s;
   uint8_t pending = 0;
-  if (!(r.Pod(s.wall_skin) && r.Pod(pending))) return corrupt("header");
+  if (!(r.Pod(s.wall_skin) && r.Pod(pending))) return CorruptSection("header");
   s.pending = pending != 0;
-  if (!ReadLists(r, s)) return corrupt("neighbour lists");
+  if (!ReadLists(r, s)) return CorruptSection("neighbour lists");
   uint32_t nwalls = 0;
-  if (!r.Pod(nwalls) || nwalls != walls.size()) return corrupt("walls");
+  if (!r.Pod(nwalls) || nwalls != walls.size()) return CorruptSection("walls");
   s.walls.resize(nwalls);
   for (Section::Wall& w : s.walls) {
     if (!(r.Pod(w.rebuild_rotation) && r.Pod(w.rebuild_translation) &&
           r.Pod(w.region_center_body) && r.Pod(w.region_radius))) {
-      return corrupt("wall state");
+      return CorruptSection("wall state");
     }
   }
-  if (!r.Vector(s.part, 1u << 16)) return corrupt("chunk ranges");
+  if (!r.Vector(s.part, 1u << 16)) return CorruptSection("chunk ranges");
   BLENDSIM_RETURN_IF_ERROR(CheckSection(s, n, walls));
   return s;
 }
@@ -691,38 +719,35 @@ bool CpuBackend::ReadLists(BinaryReader& r, Section& s) {
 
 absl::Status CpuBackend::CheckSection(const Section& s, std::size_t n,
                                       const std::vector<WallRuntime>& walls) {
-  auto corrupt = [](const char* what) {
-    return absl::DataLossError(
-        absl::StrCat("checkpoint: truncated or corrupt cpu backend section (", what, ")"));
-  };
   if (s.x0.size() != n || s.y0.size() != n || s.z0.size() != n || s.nbr_offsets.size() != n + 1 ||
       s.nbr.size() != s.nbr_state.size() || s.nbr_offsets.back() != s.nbr.size() ||
       s.wall_offsets.size() != n + 1 || s.wall_cand.size() != s.wall_state.size() ||
       s.wall_offsets.back() != s.wall_cand.size() || s.walls.size() != walls.size()) {
-    return corrupt("inconsistent sizes");
+    return CorruptSection("inconsistent sizes");
   }
   for (const uint32_t j : s.nbr) {
-    if (j >= n) return corrupt("neighbour index");
+    if (j >= n) return CorruptSection("neighbour index");
   }
   for (const WallCandidate& c : s.wall_cand) {
-    if (c.wall >= walls.size()) return corrupt("wall index");
+    if (c.wall >= walls.size()) return CorruptSection("wall index");
     const WallRuntime& wall = walls[c.wall];
     if (wall.kind == WallKind::kMesh && c.feature >= wall.mesh.triangles.size()) {
-      return corrupt("wall feature");
+      return CorruptSection("wall feature");
     }
   }
   return absl::OkStatus();
 }
 
-absl::Status CpuBackend::StageState(std::string_view section, std::size_t particles) {
-  BLENDSIM_ASSIGN_OR_RETURN(Section s, ParseSection(section, particles));
-  staged_ = std::move(s);
-  return absl::OkStatus();
+absl::StatusOr<std::unique_ptr<Backend::StagedState>> CpuBackend::StageState(
+    BinaryReader& section, std::size_t particles) {
+  auto staged = std::make_unique<StagedSection>();
+  BLENDSIM_ASSIGN_OR_RETURN(staged->section, ReadSection(section, particles));
+  return staged;
 }
 
-void CpuBackend::ApplyStagedState() {
-  Apply(std::move(*staged_));
-  staged_.reset();
+void CpuBackend::ApplyState(std::unique_ptr<StagedState> staged) {
+  // The core passes back what this backend's StageState returned.
+  Apply(std::move(static_cast<StagedSection&>(*staged).section));
 }
 
 void CpuBackend::Apply(Section s) {

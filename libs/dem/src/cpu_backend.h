@@ -14,7 +14,7 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <optional>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -50,9 +50,10 @@ class CpuBackend final : public Backend {
                      std::vector<WallHistory>& walls) const override;
   std::size_t LoadPhysicalState(std::span<const PairHistory> pairs,
                                 std::span<const WallHistory> walls) override;
-  std::string WriteState() const override;
-  absl::Status StageState(std::string_view section, std::size_t particles) override;
-  void ApplyStagedState() override;
+  void WriteState(BinaryWriter& w) const override;
+  absl::StatusOr<std::unique_ptr<StagedState>> StageState(BinaryReader& section,
+                                                          std::size_t particles) override;
+  void ApplyState(std::unique_ptr<StagedState> staged) override;
   void AddStats(SimulationStats& s) const override;
 
   // The checkpoint section's content (cpu_backend.cc gives its layout).
@@ -196,10 +197,9 @@ class CpuBackend final : public Backend {
   Timers timers;
 
  private:
-  absl::StatusOr<Section> ParseSection(std::string_view bytes, std::size_t n) const;
+  absl::StatusOr<Section> ReadSection(BinaryReader& r, std::size_t n) const;
   // Puts history onto the current lists by ids; returns the entries that found no list entry.
   std::size_t ImportHistory(std::span<const PairHistory> pairs, std::span<const WallHistory> walls);
-  std::optional<Section> staged_;
 
  public:
   // Small systems run on fewer threads (waking threads costs more than it saves); the choice

@@ -417,21 +417,35 @@ TEST(CheckpointVersion3, ResumesFromTheBackendSectionOrFromThePhysicalState) {
   }
 }
 
+// A checkpoint's bytes, and where the backend's name (u64 3, "cpu") and the section's length
+// (u64, the section after it) are.
+struct CheckpointBytes {
+  std::string bytes;
+  std::size_t name_at = std::string::npos;
+  std::size_t length_at = std::string::npos;
+};
+
+CheckpointBytes CheckpointOf(const Simulation& sim) {
+  std::stringstream checkpoint;
+  EXPECT_TRUE(sim.WriteCheckpoint(checkpoint).ok());
+  CheckpointBytes c{.bytes = checkpoint.str()};
+  const std::string name("\x03\0\0\0\0\0\0\0cpu", 11);
+  c.name_at = c.bytes.rfind(name);
+  if (c.name_at != std::string::npos) c.length_at = c.name_at + name.size();
+  return c;
+}
+
 // A backend section that does not fit is refused before anything changes.
 TEST(CheckpointVersion3, RefusesACorruptBackendSectionAndKeepsTheRun) {
   auto created = Simulation::Create(GoldenDrum(kCases[2], 2));
   ASSERT_TRUE(created.ok()) << created.status();
   Simulation& sim = **created;
   sim.Step(50);
-  std::stringstream checkpoint;
-  ASSERT_TRUE(sim.WriteCheckpoint(checkpoint).ok());
-  std::string bytes = checkpoint.str();
-  // The section follows the backend's name (u64 3, "cpu") and its own length (u64): u32
-  // version, f64 wall skin, u8 pending, then x0's count, n. Make that n + 1.
-  const std::string name("\x03\0\0\0\0\0\0\0cpu", 11);
-  const std::size_t at = bytes.rfind(name);
-  ASSERT_NE(at, std::string::npos);
-  const std::size_t count_at = at + name.size() + 8 + 4 + 8 + 1;
+  CheckpointBytes c = CheckpointOf(sim);
+  ASSERT_NE(c.length_at, std::string::npos);
+  std::string& bytes = c.bytes;
+  // The section: u32 version, f64 wall skin, u8 pending, then x0's count, n. Make that n + 1.
+  const std::size_t count_at = c.length_at + 8 + 4 + 8 + 1;
   uint64_t count;
   std::memcpy(&count, bytes.data() + count_at, sizeof count);
   ASSERT_EQ(count, sim.particles().size());
@@ -445,6 +459,33 @@ TEST(CheckpointVersion3, RefusesACorruptBackendSectionAndKeepsTheRun) {
   EXPECT_NE(status.message().find("cpu backend section"), std::string::npos) << status;
   EXPECT_EQ(sim.step_count(), 60);
   EXPECT_EQ(HashState(internal::CapturePhysicalState(sim)), before);
+}
+
+// The section's recorded length must be what the backend reads: four bytes more (and four
+// bytes of padding before the end marker) are refused, and the run is as it was.
+TEST(CheckpointVersion3, RefusesASectionLongerThanItsContent) {
+  auto created = Simulation::Create(GoldenDrum(kCases[2], 2));
+  ASSERT_TRUE(created.ok()) << created.status();
+  Simulation& sim = **created;
+  sim.Step(50);
+  CheckpointBytes c = CheckpointOf(sim);
+  ASSERT_NE(c.length_at, std::string::npos);
+  std::string& bytes = c.bytes;
+  uint64_t length;
+  std::memcpy(&length, bytes.data() + c.length_at, sizeof length);
+  ASSERT_EQ(c.length_at + 8 + length + 4, bytes.size());
+  length += 4;
+  std::memcpy(bytes.data() + c.length_at, &length, sizeof length);
+  bytes.insert(bytes.size() - 4, "pad!");
+  const uint64_t before = HashState(internal::CapturePhysicalState(sim));
+  std::stringstream in(bytes);
+  const absl::Status status = sim.ReadCheckpoint(in);
+  EXPECT_EQ(status.code(), absl::StatusCode::kDataLoss) << status;
+  EXPECT_NE(status.message().find("backend section length"), std::string::npos) << status;
+  EXPECT_EQ(HashState(internal::CapturePhysicalState(sim)), before);
+  // The same file from its physical state passes the section over: it loads.
+  std::stringstream again(bytes);
+  EXPECT_TRUE(sim.ReadCheckpoint(again, Simulation::CheckpointUse::kPhysicalState).ok());
 }
 
 // A version 1 file is a version 2 file without the chunk ranges: made here from the version 2
@@ -484,13 +525,10 @@ TEST(CheckpointVersion3, AnotherBackendsCheckpointResumesFromThePhysicalState) {
   auto created = Simulation::Create(GoldenDrum(kCases[4], 2));
   ASSERT_TRUE(created.ok()) << created.status();
   (*created)->Step(200);
-  std::stringstream checkpoint;
-  ASSERT_TRUE((*created)->WriteCheckpoint(checkpoint).ok());
-  std::string bytes = checkpoint.str();
-  const std::string name("\x03\0\0\0\0\0\0\0cpu", 11);
-  const std::size_t at = bytes.rfind(name);
-  ASSERT_NE(at, std::string::npos);
-  bytes.replace(at + 8, 3, "gpu");
+  CheckpointBytes c = CheckpointOf(**created);
+  ASSERT_NE(c.name_at, std::string::npos);
+  std::string& bytes = c.bytes;
+  bytes.replace(c.name_at + 8, 3, "gpu");
   std::stringstream in(bytes);
   auto restored = Simulation::Restore(GoldenDrum(kCases[4], 2), in);
   ASSERT_TRUE(restored.ok()) << restored.status();
@@ -519,6 +557,44 @@ TEST(BinaryReader, ACorruptCountFailsWithoutAllocatingIt) {
   std::string s;
   EXPECT_FALSE(r2.String(s, uint64_t(1) << 40));
   EXPECT_LT(s.capacity(), std::size_t(4) << 20);
+}
+
+// A counting writer counts what a stream writer writes; a vector read whole holds its size and
+// no more; a reader limited to a record's bytes refuses to read beyond them.
+TEST(BinaryReader, ReadsWholeVectorsAtTheirSizeAndStopsAtItsLimit) {
+  std::vector<double> values(400'000);  // 3.2 MB: four blocks
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = 0.5 * static_cast<double>(i);
+  std::stringstream bytes;
+  internal::BinaryWriter w(bytes);
+  internal::BinaryWriter counter;
+  w.Vector(values);
+  counter.Vector(values);
+  w.Pod(uint32_t{7});
+  counter.Pod(uint32_t{7});
+  ASSERT_TRUE(w.ok());
+  EXPECT_EQ(w.bytes(), bytes.str().size());
+  EXPECT_EQ(counter.bytes(), w.bytes());
+
+  internal::BinaryReader r(bytes);
+  std::vector<double> read;
+  ASSERT_TRUE(r.Vector(read));
+  EXPECT_EQ(read, values);
+  EXPECT_EQ(read.capacity(), read.size());
+
+  std::istringstream in(bytes.str());
+  internal::BinaryReader limited(in, 8 + 8 * 1000);
+  EXPECT_FALSE(limited.Vector(read));  // 400,000 elements do not fit in 1,000
+  std::istringstream again(bytes.str());
+  internal::BinaryReader skipping(again, 100);
+  EXPECT_TRUE(skipping.Skip(60));
+  EXPECT_EQ(skipping.left(), 40u);
+  EXPECT_FALSE(skipping.Skip(41));
+  uint64_t count = 0;
+  std::istringstream whole(bytes.str());
+  internal::BinaryReader exact(whole, 8);
+  EXPECT_TRUE(exact.Pod(count));
+  EXPECT_EQ(count, values.size());
+  EXPECT_FALSE(exact.Pod(count));
 }
 
 TEST(Backend, AnUnknownBackendIsRefusedNamingTheField) {

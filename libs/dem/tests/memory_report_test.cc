@@ -1,9 +1,14 @@
 // SimulationStats::memory: the heap of each lifetime group of the engine, against lower bounds
 // counted from the sizes the engine must hold (per particle: 18 doubles, a material index and an
 // id in the store, a 12-double row and a 6-double force row; per pair candidate: its index and
-// 32 bytes of history).
+// 32 bytes of history); and what writing a checkpoint holds, from the allocator's figures.
+#include <malloc.h>
+
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <ostream>
+#include <streambuf>
 
 #include "blendsim/dem/simulation.h"
 #include "gtest/gtest.h"
@@ -59,6 +64,49 @@ TEST(MemoryReport, ParticleStateGrowsWithTheParticleCount) {
   EXPECT_GT(b.particles, 4 * a.particles);  // 8 times the particles
   EXPECT_GT(b.lists, a.lists);
   EXPECT_EQ(b.config, a.config);  // one material either way
+}
+
+// The heap in use, from glibc's allocator (0 under an allocator that gives no figures, as
+// AddressSanitizer's).
+std::size_t HeapInUse() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+}
+
+// An output buffer that keeps nothing and samples the heap at every write into it.
+class HeapSamplingSink : public std::streambuf {
+ public:
+  std::size_t peak = 0;
+
+ protected:
+  std::streamsize xsputn(const char*, std::streamsize n) override {
+    Sample();
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    Sample();
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  void Sample() { peak = std::max(peak, HeapInUse()); }
+};
+
+// A 40^3 lattice with gaps has its lists (about 9 MB) and no contacts, so no history by ids:
+// while its checkpoint is written the heap grows by less than a twentieth of the lists. (A
+// writer that copied the lists or encoded the section in memory first would hold them again.)
+TEST(MemoryReport, WritingACheckpointHoldsNoCopyOfTheLists) {
+  if (HeapInUse() == 0) GTEST_SKIP() << "this allocator gives no heap figures";
+  auto sim = Bed(40);
+  sim->Step(1);
+  const std::size_t lists = sim->stats().memory.lists;
+  ASSERT_GT(lists, std::size_t(4) << 20);
+  HeapSamplingSink sink;
+  std::ostream out(&sink);
+  const std::size_t before = HeapInUse();
+  sink.peak = before;
+  ASSERT_TRUE(sim->WriteCheckpoint(out).ok());
+  EXPECT_LT(sink.peak - before, lists / 20) << "lists " << lists << " B";
 }
 
 }  // namespace
