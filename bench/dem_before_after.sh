@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Two builds of dem_case compared run by run on beds that bench/dem_vs_liggghts.sh settled: for
+# each case and thread count, ROUNDS pairs of runs in alternating order (before, after; after,
+# before; ...), with that script's arguments. A shared host's speed drifts between phases by
+# more than a change of a few per cent; runs a few seconds apart see the same phase.
+#
+# usage: bench/dem_before_after.sh --work DIR --before DEM_CASE --after DEM_CASE
+#                                  [--rounds N] [--steps N] [--warm N] [--settle SECONDS] CASE...
+#   DIR: the --work directory of a bench/dem_vs_liggghts.sh run that settled CASE...
+# Prints one line per run, then per (case, threads) the runs and the ratio of the medians.
+set -euo pipefail
+WORK="" BEFORE="" AFTER="" ROUNDS=3 NMEAS=1500 NWARM=300 SETTLE_S=0.15 CASES=()
+while (($#)); do
+  case $1 in
+    --work) WORK=$2; shift ;;
+    --before) BEFORE=$2; shift ;;
+    --after) AFTER=$2; shift ;;
+    --rounds) ROUNDS=$2; shift ;;
+    --steps) NMEAS=$2; shift ;;
+    --warm) NWARM=$2; shift ;;
+    --settle) SETTLE_S=$2; shift ;;
+    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    *) CASES+=("$1") ;;
+  esac
+  shift
+done
+[[ -n $WORK && -x $BEFORE && -x $AFTER && ${#CASES[@]} -gt 0 ]] || { sed -n 7,10p "$0"; exit 2; }
+PY=/usr/bin/python3
+LINES=()
+for c in "${CASES[@]}"; do
+  d=$WORK/cases/$c
+  [[ -f $d/case.json ]] || { echo "$d/case.json: settle $c with bench/dem_vs_liggghts.sh first"; exit 1; }
+  j() { $PY -c "import json; c=json.load(open('$d/case.json')); print($1)"; }
+  dt=$(j "c['dt']")
+  nprep=$($PY -c "print(int(round($SETTLE_S/$dt)))")
+  [[ -f $d/prep_${nprep}.dump ]] || { echo "$d/prep_${nprep}.dump missing (another --settle?)"; exit 1; }
+  skin=$(j "0.5*min(c['radii'])")
+  read -r ox oy oz ax ay az period < <(j "' '.join(map(str, c['origin'] + c['axis'] + [c['period']]))")
+  phase=$($PY -c "print($nprep*$dt)")
+  for t in 1 2; do
+    for ((r = 1; r <= ROUNDS; r++)); do
+      order="before after"
+      ((r % 2 == 0)) && order="after before"
+      for b in $order; do
+        bin=$BEFORE
+        [[ $b == after ]] && bin=$AFTER
+        sleep 1
+        psps=$("$bin" --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" \
+          --skin "$skin" --origin $ox $oy $oz --axis $ax $ay $az --period "$period" \
+          --phase-time "$phase" --threads $t --warm "$NWARM" --steps "$NMEAS" 2>/dev/null |
+          sed -n 's/.* psps=\([0-9.e+]*\).*/\1/p' | head -1)
+        echo "$c threads=$t round=$r $b psps=$psps"
+        LINES+=("$c $t $b $psps")
+      done
+    done
+  done
+done
+$PY - "${LINES[@]}" <<'PYEOF'
+import statistics, sys
+runs = {}
+for line in sys.argv[1:]:
+    case, threads, which, psps = line.split()
+    runs.setdefault((case, int(threads)), {}).setdefault(which, []).append(float(psps) / 1e6)
+print("\n| case | threads | before, M p-steps/s | after | after / before, medians |")
+print("| --- | --- | --- | --- | --- |")
+for (case, threads), r in runs.items():
+    print("| %s | %d | %s | %s | %.3f |" % (case, threads, ", ".join("%.2f" % x for x in r["before"]),
+          ", ".join("%.2f" % x for x in r["after"]),
+          statistics.median(r["after"]) / statistics.median(r["before"])))
+PYEOF
