@@ -4,29 +4,38 @@
 # before; ...), with that script's arguments. A shared host's speed drifts between phases by
 # more than a change of a few per cent; runs a few seconds apart see the same phase.
 #
-# usage: bench/dem_before_after.sh --work DIR --before DEM_CASE --after DEM_CASE
+# usage: bench/dem_before_after.sh --work DIR --before DEM_CASE --after DEM_CASE [--bits]
 #                                  [--rounds N] [--steps N] [--warm N] [--settle SECONDS] CASE...
 #   DIR: the --work directory of a bench/dem_vs_liggghts.sh run that settled CASE...
 # Prints one line per run, then per (case, threads) the runs and the ratio of the medians.
+#   --bits: instead, one run of each build per (case, threads), 1000 steps from the dump (or
+#     --steps), compared by kinetic energy to 17 digits, contact and rebuild counts; exits 1
+#     when they differ.
 set -euo pipefail
-WORK="" BEFORE="" AFTER="" ROUNDS=3 NMEAS=1500 NWARM=300 SETTLE_S=0.15 CASES=()
+WORK="" BEFORE="" AFTER="" ROUNDS=3 NMEAS=1500 NWARM=300 SETTLE_S=0.15 BITS=0 STEPS_SET=0 CASES=()
 while (($#)); do
   case $1 in
     --work) WORK=$2; shift ;;
     --before) BEFORE=$2; shift ;;
     --after) AFTER=$2; shift ;;
     --rounds) ROUNDS=$2; shift ;;
-    --steps) NMEAS=$2; shift ;;
+    --steps) NMEAS=$2; STEPS_SET=1; shift ;;
+    --bits) BITS=1 ;;
     --warm) NWARM=$2; shift ;;
     --settle) SETTLE_S=$2; shift ;;
-    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) CASES+=("$1") ;;
   esac
   shift
 done
-[[ -n $WORK && -x $BEFORE && -x $AFTER && ${#CASES[@]} -gt 0 ]] || { sed -n 7,10p "$0"; exit 2; }
+[[ -n $WORK && -x $BEFORE && -x $AFTER && ${#CASES[@]} -gt 0 ]] || { sed -n 7,13p "$0"; exit 2; }
+if ((BITS)); then
+  ROUNDS=1 NWARM=0
+  ((STEPS_SET)) || NMEAS=1000
+fi
 PY=/usr/bin/python3
 LINES=()
+DIFFER=0
 for c in "${CASES[@]}"; do
   d=$WORK/cases/$c
   [[ -f $d/case.json ]] || { echo "$d/case.json: settle $c with bench/dem_vs_liggghts.sh first"; exit 1; }
@@ -41,20 +50,36 @@ for c in "${CASES[@]}"; do
     for ((r = 1; r <= ROUNDS; r++)); do
       order="before after"
       ((r % 2 == 0)) && order="after before"
+      declare -A state=()
       for b in $order; do
         bin=$BEFORE
         [[ $b == after ]] && bin=$AFTER
         sleep 1
-        psps=$("$bin" --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" \
+        out=$("$bin" --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" \
           --skin "$skin" --origin $ox $oy $oz --axis $ax $ay $az --period "$period" \
-          --phase-time "$phase" --threads $t --warm "$NWARM" --steps "$NMEAS" 2>/dev/null |
-          sed -n 's/.* psps=\([0-9.e+]*\).*/\1/p' | head -1)
+          --phase-time "$phase" --threads $t --warm "$NWARM" --steps "$NMEAS" 2>/dev/null)
+        if ((BITS)); then
+          state[$b]=$(echo "$out" | grep -o 'rebuilds=[0-9]*\|pair_contacts=[0-9]*\|wall_contacts=[0-9]*\|ke=[0-9.e+-]*' | paste -sd' ')
+          echo "$c threads=$t $b ${state[$b]}"
+          continue
+        fi
+        psps=$(echo "$out" | sed -n 's/.* psps=\([0-9.e+]*\).*/\1/p' | head -1)
         echo "$c threads=$t round=$r $b psps=$psps"
         LINES+=("$c $t $b $psps")
       done
+      if ((BITS)); then
+        if [[ -n ${state[before]} && ${state[before]} == "${state[after]}" ]]; then
+          echo "$c threads=$t: same"
+        else
+          echo "$c threads=$t: DIFFER"
+          DIFFER=1
+        fi
+      fi
+      unset state
     done
   done
 done
+((BITS)) && exit $DIFFER
 $PY - "${LINES[@]}" <<'PYEOF'
 import statistics, sys
 runs = {}
