@@ -160,7 +160,7 @@ absl::Status ReadVersion3(Reader& r, CheckpointContent& c) {
   for (const auto& h : c.wall_history) {
     if (!ValidFeature(c.walls, h.wall, h.feature)) return Corrupt("wall history feature");
   }
-  if (!(r.String(c.backend, 64) && r.Pod(c.section_bytes) && c.section_bytes <= r.left())) {
+  if (!(r.String(c.backend, 64) && r.Pod(c.section_bytes))) {
     return Corrupt("backend section");
   }
   return absl::OkStatus();

@@ -81,8 +81,6 @@ class CpuBackend final : public Backend {
   static bool ReadLists(BinaryReader& r, Section& s);
   // The section's bytes (WriteState's, and a version 1 or 2 checkpoint's lists read as one).
   static std::string EncodeSection(const Section& s);
-  // Puts a checked section in force for the core's current store.
-  void Apply(Section s);
 
   // The step state, one row per particle (packed_rows.h). Authoritative while stepping; the
   // store's arrays follow via SyncStore (store_stale), and FillHot goes the other way.
@@ -198,6 +196,8 @@ class CpuBackend final : public Backend {
 
  private:
   absl::StatusOr<Section> ReadSection(BinaryReader& r, std::size_t n) const;
+  // Puts a checked section in force for the core's current store.
+  void Apply(Section s);
   // Puts history onto the current lists by ids; returns the entries that found no list entry.
   std::size_t ImportHistory(std::span<const PairHistory> pairs, std::span<const WallHistory> walls);
 

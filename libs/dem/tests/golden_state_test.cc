@@ -488,6 +488,30 @@ TEST(CheckpointVersion3, RefusesASectionLongerThanItsContent) {
   EXPECT_TRUE(sim.ReadCheckpoint(again, Simulation::CheckpointUse::kPhysicalState).ok());
 }
 
+// A section length beyond the end of the file is refused whether the section is read (its
+// own backend) or passed over (the physical state), and the run is as it was.
+TEST(CheckpointVersion3, RefusesASectionLengthBeyondTheFile) {
+  auto created = Simulation::Create(GoldenDrum(kCases[2], 2));
+  ASSERT_TRUE(created.ok()) << created.status();
+  Simulation& sim = **created;
+  sim.Step(50);
+  CheckpointBytes c = CheckpointOf(sim);
+  ASSERT_NE(c.length_at, std::string::npos);
+  const uint64_t length = uint64_t(1) << 40;
+  std::memcpy(c.bytes.data() + c.length_at, &length, sizeof length);
+  sim.Step(10);
+  const uint64_t before = HashState(internal::CapturePhysicalState(sim));
+  for (const auto use : {Simulation::CheckpointUse::kBackendStateWhenItsOwn,
+                         Simulation::CheckpointUse::kPhysicalState}) {
+    std::stringstream in(c.bytes);
+    const absl::Status status = sim.ReadCheckpoint(in, use);
+    EXPECT_EQ(status.code(), absl::StatusCode::kDataLoss) << status;
+    EXPECT_NE(status.message().find("backend section"), std::string::npos) << status;
+    EXPECT_EQ(sim.step_count(), 60);
+    EXPECT_EQ(HashState(internal::CapturePhysicalState(sim)), before);
+  }
+}
+
 // A version 1 file is a version 2 file without the chunk ranges: made here from the version 2
 // file. It loads, its ranges are drawn again, and it runs on; a version above 3 is refused.
 TEST(CheckpointVersion1, LoadsAndRecomputesTheRanges) {
