@@ -34,18 +34,14 @@ if ((BITS)); then
   ((STEPS_SET)) || NMEAS=1000
 fi
 PY=/usr/bin/python3
+source "$(dirname "$0")/case_args.sh"
 LINES=()
 DIFFER=0
 for c in "${CASES[@]}"; do
   d=$WORK/cases/$c
   [[ -f $d/case.json ]] || { echo "$d/case.json: settle $c with bench/dem_vs_liggghts.sh first"; exit 1; }
-  j() { $PY -c "import json; c=json.load(open('$d/case.json')); print($1)"; }
-  dt=$(j "c['dt']")
-  nprep=$($PY -c "print(int(round($SETTLE_S/$dt)))")
-  [[ -f $d/prep_${nprep}.dump ]] || { echo "$d/prep_${nprep}.dump missing (another --settle?)"; exit 1; }
-  skin=$(j "0.5*min(c['radii'])")
-  read -r ox oy oz ax ay az period < <(j "' '.join(map(str, c['origin'] + c['axis'] + [c['period']]))")
-  phase=$($PY -c "print($nprep*$dt)")
+  case_dem_args "$d" "$SETTLE_S"
+  [[ -f $CASE_DUMP ]] || { echo "$CASE_DUMP missing (another --settle?)"; exit 1; }
   for t in 1 2; do
     for ((r = 1; r <= ROUNDS; r++)); do
       order="before after"
@@ -55,9 +51,8 @@ for c in "${CASES[@]}"; do
         bin=$BEFORE
         [[ $b == after ]] && bin=$AFTER
         sleep 1
-        out=$("$bin" --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" \
-          --skin "$skin" --origin $ox $oy $oz --axis $ax $ay $az --period "$period" \
-          --phase-time "$phase" --threads $t --warm "$NWARM" --steps "$NMEAS" 2>/dev/null)
+        out=$("$bin" "${DEM_ARGS[@]}" --threads $t --warm "$NWARM" --steps "$NMEAS" 2>/dev/null) ||
+          { echo "$c threads=$t: $b's dem_case failed"; exit 1; }
         if ((BITS)); then
           state[$b]=$(echo "$out" | grep -o 'rebuilds=[0-9]*\|pair_contacts=[0-9]*\|wall_contacts=[0-9]*\|ke=[0-9.e+-]*' | paste -sd' ')
           echo "$c threads=$t $b ${state[$b]}"

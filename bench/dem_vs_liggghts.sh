@@ -74,22 +74,20 @@ gen_args() {
     *) echo "unknown case $1" >&2; exit 1 ;;
   esac
 }
-json() { $PY -c "import json,sys; c=json.load(open('$1/case.json')); print($2)"; }
+source "$ROOT/bench/case_args.sh"
 
 ceiling() { $DEM_CASE --ceiling --threads 2 | sed -n 's/.*speedup=\([0-9.]*\).*/\1/p'; }
 RESULTS=()
 for c in "${CASES[@]}"; do
   d=cases/$c
   [[ -f $d/case.json ]] || $PY "$REF/gen.py" $(gen_args "$c") --out "$d" >/dev/null
-  dt=$(json "$d" "c['dt']")
-  nprep=$($PY -c "print(int(round($SETTLE_S/$dt)))")
+  nprep=$(case_settle_steps "$d" "$SETTLE_S")
   if [[ ! -f $d/prep.restart || ! -f $d/prep_${nprep}.dump ]]; then
     echo "== $c: LIGGGHTS settles the bed ($nprep steps, 2 ranks)" >&2
     $MPIRUN 2 liggghts -in in.prep $($PY casevars.py "$d" 2) -var nprep "$nprep" \
       -var ndump "$nprep" -log "$d/log.prep" >"$d/prep.out" 2>&1
   fi
-  skin=$($PY -c "import json; c=json.load(open('$d/case.json')); print(0.5*min(c['radii']))")
-  read -r ox oy oz ax ay az period < <(json "$d" "' '.join(map(str, c['origin'] + c['axis'] + [c['period']]))")
+  case_dem_args "$d" "$SETTLE_S"
   for ((rep = 1; rep <= REPEAT; rep++)); do for np in 1 2; do
     tag=${c}_np${np}_r$rep
     sleep 2  # let the previous run's processes (MPI ranks) finish and the cores go idle
@@ -107,9 +105,7 @@ for c in "${CASES[@]}"; do
     echo "== $c: blendsim $np thread(s), $NWARM + $NMEAS steps" >&2
     run_case() {  # THREADS [taskset prefix...]
       local threads=$1; shift
-      "$@" $DEM_CASE --mesh "$d/mesh.stl" --particles "$d/prep_${nprep}.dump" --dt "$dt" \
-        --skin "$skin" --origin $ox $oy $oz --axis $ax $ay $az --period "$period" \
-        --phase-time "$($PY -c "print($nprep*$dt)")" --threads "$threads" --warm "$NWARM" \
+      "$@" $DEM_CASE "${DEM_ARGS[@]}" --threads "$threads" --warm "$NWARM" \
         --steps "$NMEAS"
     }
     b=$(run_case $np 2>logs/${tag}_blendsim.err)
