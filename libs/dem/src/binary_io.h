@@ -9,7 +9,6 @@
 #include <limits>
 #include <ostream>
 #include <span>
-#include <streambuf>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -119,16 +118,6 @@ class BinaryReader {
   }
   std::istream& in_;
   uint64_t left_;
-};
-
-// An input stream's buffer over bytes held elsewhere, read in place.
-class MemoryInput : public std::streambuf {
- public:
-  explicit MemoryInput(std::string_view bytes) {
-    // The get area is only read (putback of another character fails, pbackfail's default).
-    char* begin = const_cast<char*>(bytes.data());
-    setg(begin, begin, begin + bytes.size());
-  }
 };
 
 }  // namespace blendsim::dem::internal

@@ -123,8 +123,8 @@ struct CheckpointContent {
   std::string backend;  // the name of the backend that wrote the section
   // Version 3: the section's length; its bytes follow in the stream, read by ReadSection.
   uint64_t section_bytes = 0;
-  // Versions 1 and 2: the CPU backend's section made from the file's lists.
-  std::string section;
+  // Versions 1 and 2: the CPU backend's section made from the file's lists, read and checked.
+  std::unique_ptr<internal::Backend::StagedState> cpu_section;
 };
 
 absl::Status ReadParticles(Reader& r, ParticleStore& store) {
@@ -199,7 +199,7 @@ absl::Status ReadVersion1Or2(Reader& r, uint32_t version, CheckpointContent& c) 
                              cpu.wall_offsets, cpu.wall_cand, cpu.wall_state, c.pairs,
                              c.wall_history);
   c.backend = "cpu";
-  c.section = internal::CpuBackend::EncodeSection(cpu);
+  c.cpu_section = internal::CpuBackend::Stage(std::move(cpu));
   return absl::OkStatus();
 }
 
@@ -247,18 +247,18 @@ absl::Status Simulation::ReadCheckpoint(std::istream& in, CheckpointUse use) {
   BLENDSIM_RETURN_IF_ERROR(version >= 3 ? ReadVersion3(r, c) : ReadVersion1Or2(r, version, c));
   const std::size_t n = c.store.size();
   const bool own = use == CheckpointUse::kBackendStateWhenItsOwn && c.backend == s.backend->name();
+  // Version 3's section follows in the stream; a version 1 or 2 file's was read and checked
+  // with its lists (and own means the backend is the CPU one, which staged it).
   std::unique_ptr<internal::Backend::StagedState> staged;
   if (version >= 3) {
     BLENDSIM_ASSIGN_OR_RETURN(staged, ReadSection(in, c.section_bytes, own, *s.backend, n));
+  } else if (own) {
+    staged = std::move(c.cpu_section);
   }
+  c.cpu_section.reset();
   char end[4];
   in.read(end, 4);
   if (!in || std::memcmp(end, "END!", 4) != 0) return Corrupt("end marker");
-  if (version < 3) {
-    internal::MemoryInput bytes(c.section);
-    std::istream section(&bytes);
-    BLENDSIM_ASSIGN_OR_RETURN(staged, ReadSection(section, c.section.size(), own, *s.backend, n));
-  }
 
   // Everything is read and fits: the run becomes the checkpoint's.
   s.backend->SyncStore();  // the backend's rows belong to the store being replaced

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <sstream>
 #include <utility>
 
 #include "absl/container/flat_hash_map.h"
@@ -631,10 +630,11 @@ void WriteSection(BinaryWriter& w, const SectionView& s) {
   w.Vector(s.part);
 }
 
-// The fields of `s` that a ContactLists or a Section names alike.
-template <typename Lists>
-SectionView ViewOfLists(const Lists& s) {
-  return {.x0 = s.x0,
+// The lists' fields of the section.
+SectionView ViewOfLists(const CpuBackend::ContactLists& s) {
+  return {.wall_skin = s.wall_skin,
+          .pending = s.need_rebuild,
+          .x0 = s.x0,
           .y0 = s.y0,
           .z0 = s.z0,
           .nbr_offsets = s.nbr_offsets,
@@ -665,23 +665,9 @@ void CpuBackend::WriteState(BinaryWriter& w) const {
                              .region_radius = wall.region_radius});
   }
   SectionView v = ViewOfLists(lists);
-  v.wall_skin = lists.wall_skin;
-  v.pending = lists.need_rebuild;
   v.walls = rebuild_poses;
   v.part = schedule.plan.part;
   WriteSection(w, v);
-}
-
-std::string CpuBackend::EncodeSection(const Section& s) {
-  SectionView v = ViewOfLists(s);
-  v.wall_skin = s.wall_skin;
-  v.pending = s.pending;
-  v.walls = s.walls;
-  v.part = s.part;
-  std::ostringstream out(std::ios::binary);
-  BinaryWriter w(out);
-  WriteSection(w, v);
-  return std::move(out).str();
 }
 
 absl::StatusOr<CpuBackend::Section> CpuBackend::ReadSection(BinaryReader& r, std::size_t n) const {
@@ -742,6 +728,12 @@ absl::StatusOr<std::unique_ptr<Backend::StagedState>> CpuBackend::StageState(
     BinaryReader& section, std::size_t particles) {
   auto staged = std::make_unique<StagedSection>();
   BLENDSIM_ASSIGN_OR_RETURN(staged->section, ReadSection(section, particles));
+  return staged;
+}
+
+std::unique_ptr<Backend::StagedState> CpuBackend::Stage(Section s) {
+  auto staged = std::make_unique<StagedSection>();
+  staged->section = std::move(s);
   return staged;
 }
 

@@ -79,8 +79,9 @@ class CpuBackend final : public Backend {
   // The section's lists, from x0 to the wall states, in their order in the section (and in
   // checkpoints of version 1 and 2).
   static bool ReadLists(BinaryReader& r, Section& s);
-  // The section's bytes (WriteState's, and a version 1 or 2 checkpoint's lists read as one).
-  static std::string EncodeSection(const Section& s);
+  // A section read and checked elsewhere (a version 1 or 2 checkpoint's lists), staged as
+  // StageState stages the bytes WriteState wrote: ApplyState takes it, without a copy.
+  static std::unique_ptr<StagedState> Stage(Section s);
 
   // The step state, one row per particle (packed_rows.h). Authoritative while stepping; the
   // store's arrays follow via SyncStore (store_stale), and FillHot goes the other way.

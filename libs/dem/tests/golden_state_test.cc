@@ -543,6 +543,46 @@ TEST(CheckpointVersion1, LoadsAndRecomputesTheRanges) {
   EXPECT_EQ((*resumed)->step_count(), 3010);
 }
 
+// A version 2 file whose pair list names a particle beyond its n is refused, whichever way it
+// is resumed, and the run is as it was: its lists are checked once, as they are read, before
+// the CPU backend takes them over.
+TEST(CheckpointVersion2, RefusesANeighbourBeyondItsParticlesAndKeepsTheRun) {
+  std::ifstream file(kCheckpointV2, std::ios::binary);
+  ASSERT_TRUE(file) << kCheckpointV2;
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  // The pair list's offsets: u64 count n + 1 (313), then u32 0 first; then the neighbours'
+  // u64 count, the last offset, and the neighbours.
+  const uint64_t offsets = 313;
+  const uint32_t first = 0;
+  std::string head(reinterpret_cast<const char*>(&offsets), 8);
+  head.append(reinterpret_cast<const char*>(&first), 4);
+  const std::size_t at = bytes.find(head);
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t nbr_at = at + 8 + 4 * offsets;
+  uint32_t last;
+  uint64_t pairs;
+  std::memcpy(&last, bytes.data() + nbr_at - 4, 4);
+  std::memcpy(&pairs, bytes.data() + nbr_at, 8);
+  ASSERT_EQ(pairs, last);
+  ASSERT_GT(pairs, 0u);
+  const uint32_t beyond = 312;
+  std::memcpy(bytes.data() + nbr_at + 8, &beyond, 4);
+
+  auto sim = RestoreFile(kCheckpointV2, Simulation::CheckpointUse::kBackendStateWhenItsOwn);
+  ASSERT_NE(sim, nullptr);
+  sim->Step(10);
+  const uint64_t before = HashState(internal::CapturePhysicalState(*sim));
+  for (const auto use : {Simulation::CheckpointUse::kBackendStateWhenItsOwn,
+                         Simulation::CheckpointUse::kPhysicalState}) {
+    std::stringstream in(bytes);
+    const absl::Status status = sim->ReadCheckpoint(in, use);
+    EXPECT_EQ(status.code(), absl::StatusCode::kDataLoss) << status;
+    EXPECT_NE(status.message().find("neighbour index"), std::string::npos) << status;
+    EXPECT_EQ(sim->step_count(), 3010);
+    EXPECT_EQ(HashState(internal::CapturePhysicalState(*sim)), before);
+  }
+}
+
 // A checkpoint of a backend this build does not have (here: its name changed to "gpu") resumes
 // from its physical state: the same state hash at the restore, and the run goes on.
 TEST(CheckpointVersion3, AnotherBackendsCheckpointResumesFromThePhysicalState) {
