@@ -83,7 +83,8 @@ class Backend {
   // Reads WriteState's section for a store of `particles` particles from `section`, a reader
   // limited to the section's bytes: DataLoss on a section that does not fit, and the run is as
   // it was. Then the core replaces its state with the checkpoint's and calls ApplyState with
-  // what this returned.
+  // what this returned (or, for a version 1 or 2 checkpoint, which holds the CPU backend's
+  // lists, with CpuBackend::Stage's value).
   virtual absl::StatusOr<std::unique_ptr<StagedState>> StageState(BinaryReader& section,
                                                                   std::size_t particles) = 0;
   virtual void ApplyState(std::unique_ptr<StagedState> staged) = 0;
